@@ -1,0 +1,74 @@
+"""What every figure module shares: where output goes, atomic writes, CSV with parameters, parallel sweeps."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import tempfile
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any, Callable, Iterable, Mapping
+
+import numpy as np
+
+from reproduction.progress import Progress
+
+OUT = Path(os.environ.get("REPRODUCTION_FIGURES_OUT", Path(__file__).resolve().parent / "out"))
+
+
+def _atomic(path: Path, write: Callable[[str], None]) -> Path:
+    """Write through a temporary file in the same folder and rename: no file is ever half written."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def write_table(name: str, rows: Iterable[Mapping[str, Any]], parameters: Mapping[str, Any]) -> Path:
+    """figures/out/<name>.csv: `# key = value` parameter lines, then a header and the rows."""
+    rows = list(rows)
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+
+    def write(tmp: str) -> None:
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
+            for key, value in parameters.items():
+                f.write(f"# {key} = {json.dumps(value, default=str)}\n")
+            w = csv.DictWriter(f, fieldnames=columns)
+            w.writeheader()
+            for row in rows:
+                w.writerow({k: (f"{v:.12g}" if isinstance(v, (float, np.floating)) else v) for k, v in row.items()})
+
+    return _atomic(OUT / f"{name}.csv", write)
+
+
+def save_figure(fig, name: str) -> list[Path]:
+    """figures/out/<name>.pdf and .png."""
+    return [_atomic(OUT / f"{name}.{ext}", lambda tmp, ext=ext: fig.savefig(tmp, format=ext, dpi=150,
+                                                                         bbox_inches="tight"))
+            for ext in ("pdf", "png")]
+
+
+def sweep(function: Callable, items: list, label: str, workers: int | None = None) -> list:
+    """map(function, items) over a process pool (both cores by default) with a progress line per item.
+
+    With REPRODUCTION_MPI=1 the same sweep runs on an MPI pool (`mpirun -n N python -m mpi4py.futures -m
+    figures`), for a user with a cluster.
+    """
+    if os.environ.get("REPRODUCTION_MPI") == "1":
+        from mpi4py.futures import MPIPoolExecutor as Pool
+        pool = Pool()
+    else:
+        pool = ProcessPoolExecutor(max_workers=workers or min(2, os.cpu_count() or 1))
+    results = []
+    with pool, Progress(len(items), label) as bar:
+        for item, result in zip(items, pool.map(function, items)):
+            results.append(result)
+            bar.step(str(item))
+    return results

@@ -1,0 +1,38 @@
+"""Progress lines for long runs: one line per step with the elapsed time and an ETA (on stderr)."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+
+class Progress:
+    """`with Progress(total, "fig04 sweep") as bar: ... bar.step("t^e=0.45")` prints
+    `fig04 sweep  12/60  20%  elapsed 3.1 s  ETA 12.4 s  t^e=0.45`."""
+
+    def __init__(self, total: int | None, label: str, stream=None, every: float = 0.0):
+        self.total, self.label, self.count = total, label, 0
+        self.stream = stream or sys.stderr
+        self.every, self._last = every, 0.0
+        self.start = time.perf_counter()
+
+    def __enter__(self) -> "Progress":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        elapsed = time.perf_counter() - self.start
+        print(f"{self.label}  done {self.count} in {elapsed:.1f} s", file=self.stream, flush=True)
+
+    def step(self, note: str = "") -> None:
+        self.count += 1
+        now = time.perf_counter()
+        if self.every and now - self._last < self.every and self.count != self.total:
+            return
+        self._last = now
+        elapsed = now - self.start
+        if self.total:
+            eta = elapsed / self.count * (self.total - self.count)
+            head = f"{self.count}/{self.total} {100 * self.count / self.total:3.0f}%  elapsed {elapsed:.1f} s  ETA {eta:.1f} s"
+        else:
+            head = f"{self.count}  elapsed {elapsed:.1f} s"
+        print(f"{self.label}  {head}  {note}".rstrip(), file=self.stream, flush=True)

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Idempotent set-up on Debian 12 (or 13): Debian packages that are missing, the venv, the editable install.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+DEBIAN_PACKAGES="python3-dolfinx python3-petsc4py python3-slepc4py python3-gmsh python3-mpi4py python3-scipy
+python3-matplotlib python3-venv python3-pip python3-sympy"
+
+missing=""
+for p in $DEBIAN_PACKAGES; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+    echo "setup: installing Debian packages:$missing"
+    SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing
+fi
+
+if [ ! -x .venv/bin/python ]; then
+    echo "setup: creating .venv on /usr/bin/python3 with the system site packages"
+    /usr/bin/python3 -m venv --system-site-packages .venv
+fi
+stamp=.venv/.installed
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+    echo "setup: installing the project (editable) and its test dependencies"
+    .venv/bin/python -m pip install -q --disable-pip-version-check -e ".[test]"
+    touch "$stamp"
+fi
+.venv/bin/python -c "import reproduction, dolfinx; print('setup: ok (dolfinx', dolfinx.__version__ + ')')"
