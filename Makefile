@@ -20,5 +20,8 @@ figures: setup
 bench: setup
 	$(PY) -m benchmarks
 
+archive: figures
+	$(PY) -m figures.archive
+
 clean:
 	rm -rf figures/out dist .pytest_cache

@@ -1,13 +1,16 @@
-"""`python -m figures [figNN ...]`: regenerate the figures (all by default), timing each one."""
+"""`python -m figures [figNN ...]`: regenerate the figures (all by default), timing each one.
+
+The run times go to figures/out/timings.json (read by the reproduction archive).
+"""
 
 import importlib
+import json
 import pkgutil
 import sys
 import time
-from pathlib import Path
 
 import figures
-from figures.output import OUT
+from figures.output import OUT, _atomic
 
 
 def main(argv: list[str]) -> int:
@@ -17,10 +20,14 @@ def main(argv: list[str]) -> int:
     if unknown:
         print(f"error: unknown figure(s) {', '.join(sorted(unknown))}; have {', '.join(names)}", file=sys.stderr)
         return 2
+    timings_path = OUT / "timings.json"
+    timings = json.loads(timings_path.read_text()) if timings_path.exists() else {}
     for name in wanted:
         start = time.perf_counter()
         importlib.import_module(f"figures.{name}").main()
-        print(f"{name}: {time.perf_counter() - start:.1f} s -> {OUT / name}.{{pdf,png,csv}}", flush=True)
+        timings[name] = round(time.perf_counter() - start, 2)
+        print(f"{name}: {timings[name]:.1f} s -> {OUT / name}.{{pdf,png,csv}}", flush=True)
+        _atomic(timings_path, lambda tmp: open(tmp, "w").write(json.dumps(timings, indent=1)))
     return 0
 
 

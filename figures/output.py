@@ -49,10 +49,18 @@ def write_table(name: str, rows: Iterable[Mapping[str, Any]], parameters: Mappin
 
 
 def save_figure(fig, name: str) -> list[Path]:
-    """figures/out/<name>.pdf and .png."""
+    """figures/out/<name>.pdf and .png (no creation date in the PDF, so reruns give the same bytes)."""
+    metadata = {"pdf": {"CreationDate": None}, "png": {}}
     return [_atomic(OUT / f"{name}.{ext}", lambda tmp, ext=ext: fig.savefig(tmp, format=ext, dpi=150,
-                                                                         bbox_inches="tight"))
+                                                                         bbox_inches="tight",
+                                                                         metadata=metadata[ext]))
             for ext in ("pdf", "png")]
+
+
+def write_scenes(name: str, scenes: Iterable) -> Path:
+    """figures/out/<name>.scenes.json: every scene the figure computed, so each number can be recomputed."""
+    text = json.dumps([s.to_dict() for s in scenes], indent=1)
+    return _atomic(OUT / f"{name}.scenes.json", lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
 
 
 def sweep(function: Callable, items: list, label: str, workers: int | None = None) -> list:

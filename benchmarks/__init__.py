@@ -1,0 +1,1 @@
+"""Benchmarks and accuracy-cost studies (`make bench`): timings live here, never in unit tests."""
