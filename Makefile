@@ -1,5 +1,6 @@
 # The two commands a newcomer needs: `make figures` and `make test`. Both set up everything first.
 PY := .venv/bin/python
+PYTEST_ARGS ?=
 # Form-compilation caches stay outside the repository.
 export XDG_CACHE_HOME ?= $(HOME)/.cache
 
@@ -9,7 +10,7 @@ setup:
 	@bash scripts/setup.sh
 
 test: setup
-	$(PY) -m pytest
+	$(PY) -m pytest $(PYTEST_ARGS)
 
 test-slow: setup
 	$(PY) -m pytest -m slow
