@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -57,6 +58,7 @@ def electric_dW_dlambda(lam, D_R):
     return -2.0 * lam**-5 * D_R**2
 
 
+@lru_cache(maxsize=64)
 def gent_stretch_limits(G: float) -> tuple[float, float]:
     """The two hoop stretches at which 2 lambda^2 + lambda^-4 - 3 = G (the Gent locking limit)."""
     if math.isinf(G):
@@ -87,9 +89,14 @@ def charge_per_voltage(lambda_i, geometry: Geometry):
 
 
 # --- quadrature ---------------------------------------------------------------------------------------
+@lru_cache(maxsize=32)
+def _legendre_rule(n: int):
+    return np.polynomial.legendre.leggauss(n)
+
+
 def _gauss_nodes(a, b, n):
     """Gauss-Legendre nodes and weights on [a, b]; a, b broadcast, nodes on the last axis."""
-    x, w = np.polynomial.legendre.leggauss(n)
+    x, w = _legendre_rule(n)
     a = np.asarray(a, dtype=float)[..., None]
     b = np.asarray(b, dtype=float)[..., None]
     half = 0.5 * (b - a)

@@ -1,0 +1,416 @@
+"""Surface impedance matrix method (Section 3.3): Riccati integration per layer and the bifurcation function.
+
+In each layer the traction is slaved to the displacement, S = Z U (eq. `32`), and Z obeys the Riccati equation
+(eq. `Riccati`).  We integrate in x = ln r with a fixed number of steps shared by a batch of states and modes:
+over one step the linear Stroh system (eq. `stroh-formulation`, dη/dx = G η) has the propagator Φ (classical
+RK4 applied to the identity), and Z is carried by the Möbius map
+
+    Z_{k+1} = (Φ21 + Φ22 Z_k)(Φ11 + Φ12 Z_k)^{-1},
+
+which is the exact Riccati flow of the discrete scheme and passes through the poles of Z (they fall between
+nodes) instead of stepping into them.  The product of det(Φ11 + Φ12 Z_k) is det U(r_end) for U(r_start) = I, so
+it tells a pole crossing of Z(r_m) from a root: det(Z^e - Z^d) det U^d det U^e is an entire function of the
+loading parameter, which `bifurcation_terms` returns as sign and logarithm.
+
+The DE layer starts at r_i from Z^d(r_i) = P[[-2, M, 0], [M, -1, 0], [0, 0, 0]] and the elastic layer at r_o from
+Z^e(r_o) = 0 (eq. `initial-target-condition`); they meet at r_m (eq. `bifurcation-equation`).  The electrical
+condition at r_m has two readings (docs/incremental.md):
+
+* "grounded-interface": the electrode at r_m holds Φ = 0; the coating is purely mechanical (2x2 Z^e), the
+  interface unknowns are U_r, U_θ, rΔ_r^d and the conditions are continuity of traction and Φ^d = 0, i.e.
+  det(Z^e ⊕ 0 - Z^d) = 0;
+* "passive-coating": the literal recipe, a 3x3 Z^e of the coating taken as a field-free dielectric with Φ = 0 at
+  r_o, and all of U and S continuous at r_m.
+
+For m = 1 the rigid translation U = (1, √2, 0), S = 0 solves every layer, so det(Z^e - Z^d) vanishes identically;
+it is deflated by restricting Z^e - Z^d to the complement of the translation (its left and right null vector by
+the symmetry of D Z, D = diag(1, 1, -1)).  For m = 0 the system reduces to (U_r, rΔ_r; rΣ_rr, Φ).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from reproduction import radial, stroh
+from reproduction.errors import InputError
+from reproduction.scene import ELECTRICAL_READINGS, Geometry, Material
+
+#: Steps per unit of M |ln(r_b/r_a)|: the RK4 propagator is accurate to (M h)^4 per step.
+STEPS_PER_DECAY = 16.0
+MIN_STEPS = 32
+
+
+@dataclass(frozen=True)
+class WallStates:
+    """A batch of radially symmetric states of one kind of wall (arrays of shape (B,)).
+
+    Only what the incremental problem needs: reference radii R_i, R_m (R_o = 1), the current inner radius r_i,
+    the charge Q = r² D_r, the pressure P; the material; and which layers exist (shared by the batch).
+    """
+
+    R_i: np.ndarray
+    R_m: np.ndarray
+    r_i: np.ndarray
+    Q: np.ndarray
+    P: np.ndarray
+    material: Material
+    has_de_layer: bool
+    has_elastic_layer: bool
+
+    @property
+    def size(self) -> int:
+        return self.R_i.size
+
+    def current_radius(self, R):
+        """r(R) = (R³ - R_i³ + r_i³)^(1/3) (eq. `deformation_equation`), broadcast over the batch axis 0."""
+        R = np.asarray(R, dtype=float)
+        extra = (slice(None),) + (None,) * (R.ndim - 1) if R.ndim else slice(None)
+        return np.cbrt(R**3 - self.R_i[extra]**3 + self.r_i[extra]**3)
+
+    @property
+    def r_m(self):
+        return self.current_radius(self.R_m)
+
+    @property
+    def r_o(self):
+        return self.current_radius(np.ones_like(self.R_i))
+
+    @property
+    def has_electric_field(self) -> bool:
+        return self.has_de_layer and bool(np.any(self.Q != 0.0))
+
+    def take(self, index) -> "WallStates":
+        """The sub-batch at `index` (any numpy index of axis 0)."""
+        pick = lambda a: np.atleast_1d(a[index])
+        return WallStates(pick(self.R_i), pick(self.R_m), pick(self.r_i), pick(self.Q), pick(self.P),
+                          self.material, self.has_de_layer, self.has_elastic_layer)
+
+
+def wall_states(lambda_i, V, geometry: Geometry, material: Material) -> WallStates:
+    """The states of `geometry` at the inner stretches lambda_i under the voltages V̄ (broadcast), with their
+    pressures from the foundation (eq. `boundary-condition`)."""
+    lam, V = np.broadcast_arrays(np.atleast_1d(np.asarray(lambda_i, float)), np.atleast_1d(np.asarray(V, float)))
+    if not geometry.has_de_layer and np.any(V != 0.0):
+        raise InputError("a voltage needs a DE layer: t^d = 1 is the elastic monolayer")
+    P = np.asarray(radial.pressure(lam, V, geometry, material), float).reshape(lam.shape)
+    Q = V * radial.charge_per_voltage(lam, geometry) if geometry.has_de_layer else np.zeros_like(lam)
+    full = lambda value: np.full(lam.shape, float(value))
+    return WallStates(full(geometry.R_i), full(geometry.R_m), lam * geometry.R_i, np.asarray(Q, float), P,
+                      material, geometry.has_de_layer, geometry.has_elastic_layer)
+
+
+def concatenate(batches: list[WallStates]) -> WallStates:
+    """One batch from several of the same kind of wall and material."""
+    first = batches[0]
+    if any((b.material, b.has_de_layer, b.has_elastic_layer) != (first.material, first.has_de_layer,
+                                                                 first.has_elastic_layer) for b in batches):
+        raise InputError("states of different walls or materials cannot share a batch")
+    cat = lambda name: np.concatenate([getattr(b, name) for b in batches])
+    return WallStates(cat("R_i"), cat("R_m"), cat("r_i"), cat("Q"), cat("P"), first.material,
+                      first.has_de_layer, first.has_elastic_layer)
+
+
+# --- one layer --------------------------------------------------------------------------------------------
+def layer_profile(states: WallStates, x_start, x_end, n_steps: int, layer: str, radial_stress_start):
+    """Base state on the nodes x_j = x_start + j h/2, j = 0..2n (h = (x_end - x_start)/n), x = ln r.
+
+    Returns (hoop stretch λ, true displacement D_r, Cauchy T_rr), each (B, 2n+1).  T_rr is integrated from its
+    value at x_start with dT_rr/dx = λ ∂W_sph/∂λ (eq. `reduced-balance`) by Simpson's rule on each step, and
+    the quadratic-interpolant rule on each half step.
+    """
+    frac = np.linspace(0.0, 1.0, 2 * n_steps + 1)
+    x = x_start[:, None] + (x_end - x_start)[:, None] * frac
+    r = np.exp(x)
+    R = np.cbrt(r**3 + states.R_i[:, None]**3 - states.r_i[:, None]**3)
+    lam = r / R
+    mat = states.material
+    if layer == "de":
+        D_R = states.Q[:, None] / R**2
+        slope = lam * (radial.elastic_dW_dlambda(lam, 1.0, mat.Gd) + radial.electric_dW_dlambda(lam, D_R))
+        d = D_R / lam**2
+    else:
+        slope = lam * radial.elastic_dW_dlambda(lam, mat.mu_ratio, mat.Ge)
+        d = np.zeros_like(lam)
+    h = (x_end - x_start)[:, None] / n_steps
+    g0, g1, g2 = slope[:, 0:-2:2], slope[:, 1:-1:2], slope[:, 2::2]
+    full = np.cumsum(h / 6.0 * (g0 + 4.0 * g1 + g2), axis=1)
+    trr = np.empty_like(lam)
+    trr[:, 0] = radial_stress_start
+    trr[:, 2::2] = radial_stress_start[:, None] + full
+    trr[:, 1:-1:2] = trr[:, 0:-2:2] + h / 24.0 * (5.0 * g0 + 8.0 * g1 - g2)
+    return lam, d, trr
+
+
+def step_propagators(G, h):
+    """RK4 propagators of dη/dx = G η over each step: G on the nodes (B, 2n+1, k, k), h (B,) -> (B, n, k, k)."""
+    h = h[:, None, None, None]
+    a0, a_half, a1 = G[:, 0:-2:2], G[:, 1:-1:2], G[:, 2::2]
+    eye = np.eye(G.shape[-1])
+    k1 = a0
+    k2 = a_half @ (eye + 0.5 * h * k1)
+    k3 = a_half @ (eye + 0.5 * h * k2)
+    k4 = a1 @ (eye + h * k3)
+    return eye + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def sweep_impedance(propagators, Z0):
+    """Carry Z through the steps by the Möbius map; returns (Z_end, sign and log|.| of det U_end for
+    U_start = I), det U_end = prod_k det(Φ11 + Φ12 Z_k)."""
+    Z, sign, log_abs = Z0, np.ones(Z0.shape[0]), np.zeros(Z0.shape[0])
+    for Z, det in _mobius_steps(propagators, Z0):
+        sign, log_abs = sign * np.sign(det), log_abs + np.log(np.abs(det))
+    return Z, sign, log_abs
+
+
+def _adjugate_and_det(N):
+    """(adj N, det N) for a batch of 1x1, 2x2 or 3x3 matrices, by cofactors (N^-1 = adj N / det N)."""
+    k = N.shape[-1]
+    if k == 1:
+        return np.ones_like(N), N[:, 0, 0]
+    if k == 2:
+        adj = np.empty_like(N)
+        adj[:, 0, 0], adj[:, 1, 1] = N[:, 1, 1], N[:, 0, 0]
+        adj[:, 0, 1], adj[:, 1, 0] = -N[:, 0, 1], -N[:, 1, 0]
+        return adj, N[:, 0, 0] * N[:, 1, 1] - N[:, 0, 1] * N[:, 1, 0]
+    a = N
+    adj = np.empty_like(N)
+    for i in range(3):
+        for j in range(3):
+            r0, r1 = [x for x in range(3) if x != j]
+            c0, c1 = [x for x in range(3) if x != i]
+            adj[:, i, j] = (-1) ** (i + j) * (a[:, r0, c0] * a[:, r1, c1] - a[:, r0, c1] * a[:, r1, c0])
+    return adj, np.einsum("bi,bi->b", a[:, 0, :], adj[:, :, 0])
+
+
+def _mobius_steps(propagators, Z0):
+    k = Z0.shape[-1]
+    Z = Z0
+    for j in range(propagators.shape[1]):
+        phi = propagators[:, j]
+        N = phi[:, :k, :k] + phi[:, :k, k:] @ Z
+        top = phi[:, k:, :k] + phi[:, k:, k:] @ Z
+        adj, det = _adjugate_and_det(N)
+        Z = (top @ adj) / det[:, None, None]
+        yield Z, det
+
+
+def impedance_trace(propagators, Z0):
+    """Z at every node of the sweep, (B, n+1, k, k) (for the symmetry check and the mode shapes)."""
+    out = [Z0] + [Z for Z, _ in _mobius_steps(propagators, Z0)]
+    return np.stack(out, axis=1)
+
+
+def steps_for(M, log_ratio, steps_per_decay=STEPS_PER_DECAY):
+    """Number of steps shared by a batch: enough for the fastest mode of the fastest member."""
+    return int(max(MIN_STEPS, np.ceil(steps_per_decay * np.max(np.maximum(M, 1.0) * np.abs(log_ratio)))))
+
+
+@dataclass(frozen=True)
+class LayerSweep:
+    """The integration of one layer for a batch: nodes x, profile, index set, propagators."""
+
+    x_start: np.ndarray
+    x_end: np.ndarray
+    indices: tuple
+    propagators: np.ndarray
+    profile: tuple
+
+
+def layer_sweep(states: WallStates, M, layer: str, indices, steps_per_decay=STEPS_PER_DECAY) -> LayerSweep:
+    """Set up the Riccati integration of the DE layer (r_i -> r_m) or the elastic layer (r_o -> r_m)."""
+    mat = states.material
+    if layer == "de":
+        x_start, x_end = np.log(states.r_i), np.log(states.r_m)
+        trr0, mu, gent = -states.P, 1.0, mat.Gd
+    else:
+        x_start, x_end = np.log(states.r_o), np.log(states.r_m)
+        trr0, mu, gent = np.zeros(states.size), mat.mu_ratio, mat.Ge
+    n = steps_for(M, x_end - x_start, steps_per_decay)
+    lam, d, trr = layer_profile(states, x_start, x_end, n, layer, trr0)
+    G = stroh.stroh_matrix(np.asarray(M, float)[:, None], lam, d, trr, mu, gent)
+    G = G[..., list(indices), :][..., :, list(indices)]
+    return LayerSweep(x_start, x_end, tuple(indices), step_propagators(G, (x_end - x_start) / n), (lam, d, trr))
+
+
+# --- the bifurcation function ----------------------------------------------------------------------------
+def index_sets(states: WallStates, m: int, electrical: str):
+    """(DE indices, elastic indices) of η used for mode m and the electrical reading."""
+    if electrical not in ELECTRICAL_READINGS:
+        raise InputError(f"unknown electrical reading {electrical!r}: expected one of {', '.join(ELECTRICAL_READINGS)}")
+    electric = states.has_electric_field
+    if m == 0:
+        de = stroh.FULL_M0 if electric else stroh.MECHANICAL_M0
+        el = stroh.FULL_M0 if electric and electrical == "passive-coating" else stroh.MECHANICAL_M0
+    else:
+        de = stroh.FULL if electric else stroh.MECHANICAL
+        el = stroh.FULL if electric and electrical == "passive-coating" else stroh.MECHANICAL
+    return de, el
+
+
+def _embed(Z, from_indices, to_indices):
+    """Z on the U-part of `from_indices` written on the U-part of `to_indices` (zeros elsewhere)."""
+    u_from = [i for i in from_indices if i < 3]
+    u_to = [i for i in to_indices if i < 3]
+    out = np.zeros(Z.shape[:-2] + (len(u_to), len(u_to)))
+    pos = np.array([u_to.index(i) for i in u_from])
+    out[..., pos[:, None], pos[None, :]] = Z
+    return out
+
+
+def translation_complement(u_indices):
+    """Orthonormal basis (k, k-1) of the U-space orthogonal to the rigid translation (1, √2, 0) for m = 1."""
+    t = np.array([1.0, np.sqrt(2.0), 0.0])[list(u_indices)]
+    t /= np.linalg.norm(t)
+    basis = np.linalg.svd(np.eye(len(t)) - np.outer(t, t))[0][:, : len(t) - 1]
+    return basis
+
+
+@dataclass(frozen=True)
+class Interface:
+    """The two impedances at r_m on the interface U-space (indices `u_indices` of η), and det U^d(r_m),
+    det U^e(r_m) of the layers' solutions normalised to U = I at their starting faces, as sign and log|.|."""
+
+    Ze: np.ndarray
+    Zd: np.ndarray
+    sign_d: np.ndarray
+    sign_e: np.ndarray
+    log_det_d: np.ndarray
+    log_det_e: np.ndarray
+    u_indices: list
+
+    def __iter__(self):
+        """Unpacks as (Ze, Zd, sign_d, sign_e, u_indices)."""
+        return iter((self.Ze, self.Zd, self.sign_d, self.sign_e, self.u_indices))
+
+
+def interface_matrices(states: WallStates, m: int, electrical: str = "grounded-interface",
+                       steps_per_decay=STEPS_PER_DECAY) -> Interface:
+    """Integrate both layers to r_m (Z^d from r_i, Z^e from r_o; a missing layer contributes Z^d(r_i) or 0)."""
+    if m < 0 or int(m) != m:
+        raise InputError(f"mode m = {m} must be an integer >= 0")
+    M = np.full(states.size, float(stroh.legendre_factor(m)))
+    de_idx, el_idx = index_sets(states, m, electrical)
+    space = de_idx if states.has_de_layer else el_idx
+    unit = np.ones(states.size), np.zeros(states.size)
+    if states.has_de_layer:
+        sweep = layer_sweep(states, M, "de", de_idx, steps_per_decay)
+        Zd, *det_d = sweep_impedance(sweep.propagators, stroh.inner_impedance(M, states.P, de_idx))
+    else:
+        Zd, det_d = stroh.inner_impedance(M, states.P, el_idx), unit
+    k = len(space) // 2
+    if states.has_elastic_layer:
+        sweep = layer_sweep(states, M, "elastic", el_idx, steps_per_decay)
+        k_e = len(el_idx) // 2
+        Ze, *det_e = sweep_impedance(sweep.propagators, np.zeros((states.size, k_e, k_e)))
+        Ze = _embed(Ze, el_idx, space)
+    else:
+        Ze, det_e = np.zeros((states.size, k, k)), unit
+    return Interface(Ze, Zd, det_d[0], det_e[0], det_d[1], det_e[1], [i for i in space if i < 3])
+
+
+def bifurcation_terms(states: WallStates, m: int, electrical: str = "grounded-interface",
+                      steps_per_decay=STEPS_PER_DECAY):
+    """(sign, log|g|) of g = det(Z^e(r_m) - Z^d(r_m)) det U^d det U^e (eq. `bifurcation-equation`, deflated
+    for m = 1).  g is, up to sign, the determinant of the two layers' solution subspaces at r_m: an entire
+    function of the load that vanishes at bifurcations only, never at a pole of Z(r_m), and stays smooth where
+    a pole of Z^d(r_m) and a root nearly coincide (modes localised at a face)."""
+    face = interface_matrices(states, m, electrical, steps_per_decay)
+    A = face.Ze - face.Zd
+    if m == 1:
+        basis = translation_complement(face.u_indices)
+        A = basis.T @ A @ basis
+    sign, log_abs = np.linalg.slogdet(A)
+    return sign * face.sign_d * face.sign_e, log_abs + face.log_det_d + face.log_det_e
+
+
+def bifurcation_function(states: WallStates, m: int, electrical: str = "grounded-interface",
+                         steps_per_decay=STEPS_PER_DECAY):
+    """g of `bifurcation_terms` as a number, shape (B,) (its size grows like e^(M ln(r_o/r_i)): for large m
+    use the terms)."""
+    sign, log_abs = bifurcation_terms(states, m, electrical, steps_per_decay)
+    return sign * np.exp(log_abs)
+
+
+@dataclass(frozen=True)
+class ModeShape:
+    """The incremental displacement amplitudes through the wall at a bifurcation (normalised max |U_r| = 1):
+    u̇_r = U_r(r) P_m(cos θ), u̇_θ = U_θ(r)/M dP_m/dθ (eq. `incremental-solution`); r ascending."""
+
+    m: int
+    r: np.ndarray
+    U_r: np.ndarray
+    U_theta: np.ndarray
+    interface_residual: float   # |(Z^e - Z^d) U(r_m)| / (|Z^e - Z^d| |U(r_m)|): small at a true root
+
+
+def _displacements_backward(sweep: LayerSweep, Z0, U_end):
+    """U at the step nodes of a layer from its value at the far end, U_k = (Φ11 + Φ12 Z_k)^-1 U_{k+1}."""
+    Z = impedance_trace(sweep.propagators, Z0)[0]
+    k = Z0.shape[-1]
+    phi = sweep.propagators[0]
+    out = [U_end]
+    for j in range(phi.shape[0] - 1, -1, -1):
+        N = phi[j, :k, :k] + phi[j, :k, k:] @ Z[j]
+        out.append(np.linalg.solve(N, out[-1]))
+    nodes = np.exp(np.linspace(sweep.x_start[0], sweep.x_end[0], phi.shape[0] + 1))
+    return nodes, np.array(out[::-1])
+
+
+def mode_shape(states: WallStates, m: int, electrical: str = "grounded-interface") -> ModeShape:
+    """Reconstruct the mode of a single state (states.size == 1), normally taken at λ_i^c(m)."""
+    if states.size != 1:
+        raise InputError(f"mode_shape takes one state, got {states.size}")
+    if m < 1:
+        raise InputError(f"mode_shape: mode m = {m} must be >= 1")
+    M = np.full(1, float(stroh.legendre_factor(m)))
+    face = interface_matrices(states, m, electrical)
+    u_idx = face.u_indices
+    A = (face.Ze - face.Zd)[0]
+    basis = translation_complement(u_idx) if m == 1 else np.eye(len(u_idx))
+    _, sing, vt = np.linalg.svd(A @ basis)
+    u_m = basis @ vt[-1]
+    residual = float(np.linalg.norm(A @ u_m) / np.linalg.norm(A))
+    de_idx, el_idx = index_sets(states, m, electrical)
+    pieces = []
+    if states.has_de_layer:
+        sweep = layer_sweep(states, M, "de", de_idx)
+        pieces.append(_displacements_backward(sweep, stroh.inner_impedance(M, states.P, de_idx), u_m))
+    if states.has_elastic_layer:
+        sweep = layer_sweep(states, M, "elastic", el_idx)
+        k_e = len(el_idx) // 2
+        u_e = u_m[[u_idx.index(i) for i in el_idx[:k_e]]]
+        r, U = _displacements_backward(sweep, np.zeros((1, k_e, k_e)), u_e)
+        pieces.append((r[::-1], U[::-1]))
+    r = np.concatenate([p[0] for p in pieces])
+    U = np.concatenate([p[1][:, :2] for p in pieces])
+    scale = U[np.argmax(np.abs(U[:, 0])), 0]
+    return ModeShape(m, r, U[:, 0] / scale, U[:, 1] / scale, residual)
+
+
+def surface_bifurcation_function(states: WallStates, large_M: float = 1e8):
+    """The m -> ∞ limit at the inner face: the half-space with the local base state at r_i.
+
+    With η̂ = (U_r, U_θ, rΔ_r/M, rΣ_rr/M, rΣ_rθ/M, Φ) and ξ = M ln(r/r_i), dη̂/dξ = Ĝ η̂ + O(1/M) with constant
+    Ĝ = lim T G T⁻¹/M (T the scaling).  The solutions that decay into the wall span the eigenvectors of Ĝ with
+    Re < 0; their impedance Ẑ = Ŝ Û⁻¹ is real, and the inner condition becomes Ŝ = P[[0,1,0],[1,0,0],[0,0,0]] Û.
+    Returns det(Ẑ - P[[0,1,0],[1,0,0],[0,0,0]]) (reduced to the mechanical block without a field), shape (B,).
+    """
+    de = states.has_de_layer
+    idx = stroh.FULL if states.has_electric_field else stroh.MECHANICAL
+    k = len(idx) // 2
+    lam = states.r_i / states.R_i
+    d = states.Q / states.r_i**2 if de else np.zeros(states.size)
+    mu, gent = (1.0, states.material.Gd) if de else (states.material.mu_ratio, states.material.Ge)
+    G = stroh.stroh_matrix(large_M, lam, d, -states.P, mu, gent)
+    scale = np.array([1.0, 1.0, 1.0 / large_M, 1.0 / large_M, 1.0 / large_M, 1.0])
+    G_hat = (scale[:, None] * G / scale[None, :])[..., list(idx), :][..., :, list(idx)] / large_M
+    values, vectors = np.linalg.eig(G_hat)
+    order = np.argsort(values.real, axis=-1)[:, :k]
+    decaying = np.take_along_axis(vectors, order[:, None, :], axis=-1)
+    Z_hat = np.real(decaying[:, k:, :] @ np.linalg.inv(decaying[:, :k, :]))
+    inner = np.zeros((states.size, 3, 3))
+    inner[:, 0, 1] = inner[:, 1, 0] = states.P
+    u = [i for i in idx if i < 3]
+    return np.linalg.det(Z_hat - inner[:, u][:, :, u])
