@@ -1,0 +1,96 @@
+"""Everything that depends on the dolfinx version, in one place.
+
+Written against dolfinx 0.5.2 (Debian 12: ufl 2022.2, basix 0.5, ffcx 0.5, petsc4py 3.18).  Debian 13 ships
+dolfinx 0.9, whose differences are all here: element constructors (`basix.ufl.element`,
+`basix.ufl.mixed_element`), `fem.functionspace` (lower case), a Function's PETSc vector (`u.x.petsc_vec`),
+the JIT keyword names (`jit_options`, `form_compiler_options`) and the lifting keyword (`alpha` for `scale`).
+The rest of `reproduction.fem` calls only the functions below for those operations.
+"""
+
+from __future__ import annotations
+
+import dolfinx
+import dolfinx.fem.petsc
+import ufl
+
+VERSION = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
+NEW_API = VERSION >= (0, 7)
+
+# Form compilation: quadrature degrees are set per measure; these only tune the C compiler.
+_JIT = {"cffi_extra_compile_args": ["-O2"], "cffi_libraries": ["m"]}
+
+
+def vector_element(msh, degree: int):
+    """Continuous Lagrange vector element of the given degree with gdim components."""
+    if NEW_API:
+        import basix.ufl
+        return basix.ufl.element("Lagrange", msh.basix_cell(), degree, shape=(msh.geometry.dim,))
+    return ufl.VectorElement("Lagrange", msh.ufl_cell(), degree)
+
+
+def scalar_element(msh, degree: int):
+    """Continuous Lagrange scalar element."""
+    if NEW_API:
+        import basix.ufl
+        return basix.ufl.element("Lagrange", msh.basix_cell(), degree)
+    return ufl.FiniteElement("Lagrange", msh.ufl_cell(), degree)
+
+
+def mixed_element(elements):
+    if NEW_API:
+        import basix.ufl
+        return basix.ufl.mixed_element(list(elements))
+    return ufl.MixedElement(list(elements))
+
+
+def function_space(msh, element):
+    if NEW_API:
+        return dolfinx.fem.functionspace(msh, element)
+    return dolfinx.fem.FunctionSpace(msh, element)
+
+
+def petsc_vector(u):
+    """The PETSc Vec that shares memory with Function u."""
+    return u.x.petsc_vec if NEW_API else u.vector
+
+
+def form(ufl_form):
+    """Compile a UFL form (residual, tangent, functional)."""
+    if NEW_API:
+        return dolfinx.fem.form(ufl_form, jit_options=_JIT)
+    return dolfinx.fem.form(ufl_form, jit_params=_JIT)
+
+
+def apply_lifting(b, a_forms, bcs, x0, scale: float) -> None:
+    if NEW_API:
+        dolfinx.fem.petsc.apply_lifting(b, a_forms, bcs=bcs, x0=x0, alpha=scale)
+    else:
+        dolfinx.fem.petsc.apply_lifting(b, a_forms, bcs=bcs, x0=x0, scale=scale)
+
+
+def set_bc(b, bcs, x0=None, scale: float = 1.0) -> None:
+    if NEW_API:
+        dolfinx.fem.petsc.set_bc(b, bcs, x0=x0, alpha=scale)
+    else:
+        dolfinx.fem.petsc.set_bc(b, bcs, x0=x0, scale=scale)
+
+
+def model_to_mesh(gmsh_model, comm, rank: int, gdim: int):
+    """(mesh, cell_tags, facet_tags) from the gmsh model held by `rank`."""
+    from dolfinx.io import gmshio
+    out = gmshio.model_to_mesh(gmsh_model, comm, rank, gdim=gdim)
+    return out[0], out[1], out[2]
+
+
+def xdmf_file(comm, path: str):
+    return dolfinx.io.XDMFFile(comm, path, "w")
+
+
+def interpolation_points(V):
+    """Reference points at which an Expression is evaluated to interpolate into V."""
+    pts = V.element.interpolation_points
+    return pts() if callable(pts) else pts
+
+
+def expression(ufl_expr, V):
+    return dolfinx.fem.Expression(ufl_expr, interpolation_points(V))

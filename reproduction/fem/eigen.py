@@ -1,0 +1,176 @@
+"""The smallest eigenvalues of the tangent stiffness and the Legendre mode of each eigenvector.
+
+Generalised problem K x = lambda M x with K the tangent of the model (pressure and voltage held: the
+stability operator of pressure control) and M the displacement-only mass (weight 2 pi rho), restricted to
+int rho u_2 dX = 0 (eq. nonlin_sist, last line).
+
+* Dirichlet dofs (axis, phi_inh outside the DE interior) have zero rows and columns in M and a unit diagonal
+  in K, and the free potential dofs have no mass: all of them are infinite eigenvalues, never found by
+  shift-and-invert.  Eliminating the potential leaves the condensed stiffness
+  K_uu - K_uphi K_phiphi^-1 K_phiu (K_phiphi is negative definite).
+* The rigid translation t = e_2 is an exact null vector of K without the pin.  Newton's pin would leave a
+  spurious small positive eigenvalue (a translation with one node held, of Rayleigh quotient
+  K_pin,pin / (t.M t), which falls with refinement), so the eigenproblem drops the pin and deflates t
+  instead: SLEPc works in the M-orthogonal complement of t, which is exactly int rho u_2 dX = 0.
+* K is singular there, so the shift is a small negative sigma; the MUMPS LDL^T inertia of K - sigma M counts
+  the eigenvalues below sigma: n_neg = n_free_potential + n_below (Haynsworth inertia additivity).
+
+The mode number m of an eigenvector is the dominant Legendre coefficient of u_R on the outer surface:
+u_R(Theta) = sum_m c_m P_m(cos Theta) (on the inner surface if the mode moves it 10 times more).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from mpi4py import MPI
+from petsc4py import PETSc
+from slepc4py import SLEPc
+
+import dolfinx.fem.petsc
+
+from reproduction.fem.mesh import INNER
+
+MAX_MODE = 40
+# The mode is read on the inner surface instead when it moves that surface this many times more: in thick
+# walls the critical wrinkles live on the inner face and barely reach the outer one.
+INNER_DOMINANCE = 10.0
+
+
+@dataclass
+class Eigenpair:
+    value: float
+    mode: int  # dominant Legendre mode on the outer surface
+    purity: float  # share of the outer-surface L2 norm in that mode
+    vector: np.ndarray  # owned W-values, M-orthogonal to the translation, max |u_R| = 1 on the surface read
+    legendre: np.ndarray  # coefficients c_0..c_MAX_MODE (same normalisation)
+
+
+@dataclass
+class Spectrum:
+    pairs: list  # Eigenpair, by increasing value
+    n_unstable: int  # eigenvalues below the (small negative) shift (MUMPS inertia)
+    seconds: float
+
+    @property
+    def values(self) -> np.ndarray:
+        return np.array([p.value for p in self.pairs])
+
+    def by_mode(self) -> dict:
+        """m -> the eigenvalue of lowest |value| with that mode."""
+        out = {}
+        for p in sorted(self.pairs, key=lambda p: abs(p.value)):
+            out.setdefault(p.mode, p.value)
+        return out
+
+
+def legendre_coefficients(theta: np.ndarray, uR: np.ndarray, max_mode: int = MAX_MODE) -> np.ndarray:
+    """c_m = (2m+1)/2 int_0^pi u_R P_m(cos Theta) sin Theta dTheta by the trapezoid rule on the nodes."""
+    x = np.cos(theta)
+    P = np.polynomial.legendre.legvander(x, max_mode)  # (n, max_mode+1)
+    w = np.sin(theta)
+    integrand = P * (uR * w)[:, None]
+    integral = np.trapz(integrand, theta, axis=0)
+    return (2 * np.arange(max_mode + 1) + 1) / 2 * integral
+
+
+def dominant_mode(c: np.ndarray) -> tuple[int, float]:
+    """(m, share) of the Legendre expansion: energies c_m^2 2/(2m+1)."""
+    e = c**2 * 2 / (2 * np.arange(len(c)) + 1)
+    total = e.sum()
+    m = int(np.argmax(e))
+    return m, float(e[m] / total) if total > 0 else 0.0
+
+
+class EigenSolver:
+    """SLEPc shift-and-invert for the eigenvalues of K nearest to `target` (default 0)."""
+
+    def __init__(self, model, nev: int = 6, shift: float = -1e-3, tol: float = 1e-10, deflate: bool = True):
+        """deflate=False keeps Newton's pin instead of deflating the translation (only to show the spurious
+        eigenvalue the pin brings, see the module docstring)."""
+        self.model, self.nev, self.deflate = model, nev, deflate
+        forms = model.forms
+        self.K = dolfinx.fem.petsc.create_matrix(forms["tangent"])
+        self.bcs = model.bcs_free_translation if deflate else model.bcs
+        self.M = dolfinx.fem.petsc.assemble_matrix(forms["mass"], bcs=self.bcs, diagonal=0.0)
+        self.M.assemble()
+        self.n_free_potential = self._count_free_potential()
+        eps = SLEPc.EPS().create(model.comm)
+        eps.setOperators(self.K, self.M)
+        eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
+        eps.setDimensions(nev, max(2 * nev + 1, nev + 15))
+        eps.setTarget(shift)
+        self.translation = model.translation_vector()
+        eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+        eps.setTolerances(tol, 200)
+        st = eps.getST()
+        st.setType(SLEPc.ST.Type.SINVERT)
+        st.setShift(shift)
+        ksp = st.getKSP()
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("cholesky")
+        pc.setFactorSolverType("mumps")
+        eps.setOptionsPrefix("balloon_eigen_")
+        opts = PETSc.Options()
+        opts["balloon_eigen_st_mat_mumps_icntl_13"] = 1  # no ScaLAPACK root: inertia is then available in parallel
+        opts["balloon_eigen_st_mat_mumps_icntl_24"] = 1  # null-pivot detection
+        eps.setFromOptions()
+        self.eps = eps
+
+    def _count_free_potential(self) -> int:
+        model = self.model
+        if not model.has_potential:
+            return 0
+        Qc, to_W = model.W.sub(1).collapse()
+        imap = model.W.dofmap.index_map
+        n_owned = imap.size_local * model.W.dofmap.index_map_bs
+        phi = np.asarray(to_W)
+        phi = phi[phi < n_owned]
+        fixed = np.zeros(n_owned, dtype=bool)
+        for bc in self.bcs:
+            d = bc.dof_indices()[0]
+            fixed[d[d < n_owned]] = True
+        return model.comm.allreduce(int(np.count_nonzero(~fixed[phi])), op=MPI.SUM)
+
+    def assemble(self) -> None:
+        self.K.zeroEntries()
+        dolfinx.fem.petsc.assemble_matrix(self.K, self.model.forms["tangent"], bcs=self.bcs)
+        self.K.assemble()
+
+    def solve(self) -> Spectrum:
+        """Eigenpairs of the tangent at the model's current state (assembled here)."""
+        start = time.perf_counter()
+        self.assemble()
+        eps, model = self.eps, self.model
+        eps.setOperators(self.K, self.M)  # K changed in place: SLEPc must be told
+        if self.deflate:
+            eps.setDeflationSpace([self.translation])  # SLEPc discards it after each solve
+        eps.solve()
+        n_conv = eps.getConverged()
+        vr = self.K.createVecRight()
+        pairs = []
+        for i in range(n_conv):
+            lam = eps.getEigenpair(i, vr).real
+            vec = vr.getArray().copy()  # M-orthogonal to the translation already
+            theta, uR = model.outer_radial_profile(vec)
+            theta_i, uR_i = model.radial_profile(vec, INNER)
+            if np.max(np.abs(uR_i)) > INNER_DOMINANCE * np.max(np.abs(uR)):
+                theta, uR = theta_i, uR_i  # a mode localised on the inner face (thick walls)
+            scale = np.max(np.abs(uR))
+            if scale > 0:
+                vec /= scale
+                uR = uR / scale
+            c = legendre_coefficients(theta, uR)
+            m, share = dominant_mode(c)
+            pairs.append(Eigenpair(float(lam), m, share, vec, c))
+        pairs.sort(key=lambda p: p.value)
+        n_neg = self._negative_pivots()
+        return Spectrum(pairs, n_neg - self.n_free_potential, time.perf_counter() - start)
+
+    def _negative_pivots(self) -> int:
+        F = self.eps.getST().getKSP().getPC().getFactorMatrix()
+        n_neg, _, _ = F.getInertia()
+        return int(n_neg)

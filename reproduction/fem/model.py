@@ -1,0 +1,317 @@
+"""The axisymmetric electro-elastic balloon (Section 5.1-5.2): unknowns, energy, residual and tangent.
+
+Unknowns on the section S_0 (X_1 = rho >= 0 the distance from the axis, X_2 the axis):
+  u        continuous P2 displacement (u_1, u_2),
+  phi_inh  continuous P1 potential, free only inside the DE layer (phi = phi_r + phi_inh, phi_inh = 0 on both
+           electrodes and in the elastic layer); absent when the scene has no electric field.
+
+Energy (eq. nonlin_sist and the energy functional E of Section 5.1), with the axisymmetric deformation gradient
+F = [[F_2D, 0], [0, x_1/X_1]] (hoop stretch r/R on the meridian plane is x_1/X_1) and the weight 2 pi rho:
+
+    Pi = int_{S_0} W*(F, E_L) 2 pi rho dX  -  P V_cav(u),
+
+    W*^d = -mu^d G^d/2 log(1 - (Ibar_1 - 3)/G^d) + K^d/2 (log J)^2 - eps J/2 E_L . C^-1 E_L,
+    W*^e = -mu^e G^e/2 log(1 - (Ibar_1 - 3)/G^e) + K^e/2 (log J)^2,       Ibar_1 = J^(-2/3) I_1,
+
+with K^s = kappa mu^s (kappa = K/mu, 10^3 by default), E_L = -Grad phi and phi_r = V(R - R_i)/(R_m - R_i)
+= V̄ (R - R_i) in the DE layer (V = V̄ (R_m - R_i), eps = 1).  The follower pressure on the inner surface is
+written as the potential -P V_cav of the cavity volume V_cav = -(1/3) int_{R=R_i} x . J F^-T N 2 pi rho dS
+(N the outward normal of the solid): the inner surface is closed in 3D (it meets the axis at both poles),
+so the pressure is conservative and dPi/du gives exactly the traction S^T N = -P J F^-T N of eq. nonlin_sist.
+The residual and the tangent are UFL derivatives of Pi, so the tangent is symmetric.
+
+The vertical rigid translation (eq. nonlin_sist, last line) is a null vector of the tangent: W*, the
+cavity volume and the axis condition are all invariant under u_2 -> u_2 + c.  It is removed by pinning u_2 at
+the outer south pole (one Dirichlet dof), and every converged state is shifted by the constant that makes
+int rho u_2 dX = 0.  The pinned and the integral constraints select two complements of the same null vector,
+so the equilibria coincide up to that shift and the tangent restricted to either complement is singular at
+the same loads (see docs/fem.md); no Real space and no bordered row are needed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import ufl
+from mpi4py import MPI
+from petsc4py import PETSc
+
+import dolfinx
+import dolfinx.fem.petsc
+from dolfinx import fem
+
+from reproduction.errors import InputError
+from reproduction.fem import compat
+from reproduction.fem.mesh import AXIS, DE, ELASTIC, INNER, INTERFACE, OUTER, build_mesh, density
+from reproduction.scene import Geometry, Material
+
+CELL_QUADRATURE = 4  # degree 4 and 10 give the same lambda_i to 1e-7 (docs/fem.md)
+FACET_QUADRATURE = 6  # integrates the cavity volume (a degree-5 polynomial on each facet) exactly
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """Numerical choices of the model: K/mu and the mesh density (a name of mesh.DENSITIES or a Density)."""
+
+    kappa: float = 1e3
+    mesh: object = "default"
+    electric: bool = True  # potential unknowns when the geometry has a DE layer
+
+    def __post_init__(self):
+        if not (isinstance(self.kappa, (int, float)) and self.kappa > 0 and math.isfinite(self.kappa)):
+            raise InputError(f"K/mu = {self.kappa} must be positive and finite")
+        density(self.mesh)
+
+
+def gent_energy(I1bar, mu, G):
+    """-mu G/2 log(1 - (Ibar_1 - 3)/G); mu/2 (Ibar_1 - 3) when G is infinite (neo-Hookean)."""
+    if math.isinf(G):
+        return mu / 2 * (I1bar - 3)
+    return -mu * G / 2 * ufl.ln(1 - (I1bar - 3) / G)
+
+
+class BalloonModel:
+    """The discrete problem: mesh, unknowns w = (u[, phi_inh]), loads P̄, V̄ as Constants, compiled forms.
+
+    It knows nothing about paths or stability: `newton` solves it, `eigen` examines its tangent, `detect`
+    (and the continuation) steps its loads.
+    """
+
+    def __init__(self, geometry: Geometry, material: Material, options: ModelOptions = ModelOptions(),
+                 comm=MPI.COMM_WORLD):
+        self.geometry, self.material, self.options, self.comm = geometry, material, options, comm
+        self.msh, self.cell_tags, self.facet_tags = build_mesh(geometry, options.mesh, comm)
+        msh = self.msh
+        self.has_potential = bool(options.electric and geometry.has_de_layer)
+
+        # --- spaces: P2 displacement [x P1 potential] ---------------------------------------------
+        Ue = compat.vector_element(msh, 2)
+        if self.has_potential:
+            self.W = compat.function_space(msh, compat.mixed_element([Ue, compat.scalar_element(msh, 1)]))
+            self.U = self.W.sub(0)
+        else:
+            self.W = compat.function_space(msh, Ue)
+            self.U = self.W
+        self.w = fem.Function(self.W, name="state")
+        self.P = fem.Constant(msh, PETSc.ScalarType(0.0))
+        self.V = fem.Constant(msh, PETSc.ScalarType(0.0))
+        if self.has_potential:
+            u, phi_inh = ufl.split(self.w)
+        else:
+            u, phi_inh = self.w, None
+
+        # --- kinematics ------------------------------------------------------------------------------
+        X = ufl.SpatialCoordinate(msh)
+        rho = X[0]
+        F2 = ufl.Identity(2) + ufl.grad(u)
+        hoop = 1 + u[0] / rho  # x_1 / X_1
+        J = ufl.det(F2) * hoop
+        C2 = F2.T * F2
+        I1bar = J ** (-2.0 / 3.0) * (ufl.tr(C2) + hoop**2)
+        self._F2, self._hoop, self._J, self._u = F2, hoop, J, u
+
+        dx = ufl.Measure("dx", domain=msh, subdomain_data=self.cell_tags,
+                         metadata={"quadrature_degree": CELL_QUADRATURE})
+        ds = ufl.Measure("ds", domain=msh, subdomain_data=self.facet_tags,
+                         metadata={"quadrature_degree": FACET_QUADRATURE})
+        self.dx, self.ds = dx, ds
+        weight = 2 * math.pi * rho
+        g, mat, kappa = geometry, material, options.kappa
+
+        energy = 0
+        if g.has_de_layer:
+            W_d = gent_energy(I1bar, 1.0, mat.Gd) + kappa / 2 * ufl.ln(J) ** 2
+            if self.has_potential:
+                R = ufl.sqrt(X[0] ** 2 + X[1] ** 2)
+                grad_phi_r = self.V * ufl.as_vector([X[0] / R, X[1] / R])  # Grad(V̄ (R - R_i))
+                E_L = -(grad_phi_r + ufl.grad(phi_inh))
+                W_d = W_d - J / 2 * ufl.dot(E_L, ufl.inv(C2) * E_L)
+                self._E_L = E_L
+            energy += W_d * weight * dx(DE)
+        if g.has_elastic_layer:
+            W_e = gent_energy(I1bar, mat.mu_ratio, mat.Ge) + kappa * mat.mu_ratio / 2 * ufl.ln(J) ** 2
+            energy += W_e * weight * dx(ELASTIC)
+
+        # Cavity volume: V_cav = -(1/3) int x . (J F^-T N) 2 pi rho dS, J F^-T N = hoop cof(F_2D) N in-plane.
+        N = ufl.FacetNormal(msh)
+        x = X + u
+        cof = ufl.det(F2) * ufl.inv(F2).T
+        cavity = -(1.0 / 3.0) * ufl.dot(x, hoop * cof * N) * weight * ds(INNER)
+        self.cavity_volume_form = cavity
+        self.total_energy = energy - self.P * cavity
+
+        v, dw = ufl.TestFunction(self.W), ufl.TrialFunction(self.W)
+        residual = ufl.derivative(self.total_energy, self.w, v)
+        tangent = ufl.derivative(residual, self.w, dw)
+        du = ufl.split(dw)[0] if self.has_potential else dw
+        dv = ufl.split(v)[0] if self.has_potential else v
+        self.forms = {
+            "residual": compat.form(residual),
+            "tangent": compat.form(tangent),
+            "energy": compat.form(self.total_energy),
+            "cavity": compat.form(cavity),
+            "cavity_gradient": compat.form(ufl.derivative(cavity, self.w, v)),
+            # displacement-only mass: the metric of the eigenproblem K x = lambda M x
+            "mass": compat.form(ufl.dot(du, dv) * weight * dx),
+            "rho_u2": compat.form(rho * u[1] * dx),
+            "rho": compat.form(rho * dx),
+        }
+        self._build_bcs()
+        self._u2_dofs = np.asarray(self.U.sub(1).collapse()[1])
+        self._outer = self._surface_dofs(OUTER)
+        self._inner = self._surface_dofs(INNER)
+        self.reference_cavity_volume = self.cavity_volume()
+
+    # --- boundary conditions (all homogeneous: they act on Newton increments and eigenvectors) -----
+    def _build_bcs(self):
+        msh, ft, fdim = self.msh, self.facet_tags, 1
+        msh.topology.create_connectivity(fdim, 2)
+        msh.topology.create_connectivity(0, 2)
+        zero = PETSc.ScalarType(0.0)
+        axis_dofs = fem.locate_dofs_topological(self.U.sub(0), fdim, ft.find(AXIS))
+        R_o = self.geometry.R_o
+        pole = dolfinx.mesh.locate_entities(msh, 0, lambda x: np.isclose(x[0], 0.0) & np.isclose(x[1], -R_o))
+        pin_dofs = fem.locate_dofs_topological(self.U.sub(1), 0, pole)
+        pin = fem.dirichletbc(zero, pin_dofs, self.U.sub(1))
+        # bcs: what Newton uses; bcs_free_translation: the same without the pin (the eigenproblem deflates the
+        # translation instead, see eigen.py)
+        self.bcs_free_translation = [fem.dirichletbc(zero, axis_dofs, self.U.sub(0))]
+        if self.has_potential:
+            # phi_inh vanishes on both electrodes and in the elastic layer: only DE-interior values are free.
+            electrode = INTERFACE if self.geometry.has_elastic_layer else OUTER
+            facets = np.concatenate([ft.find(INNER), ft.find(electrode)])
+            Q = self.W.sub(1)
+            fixed = [fem.locate_dofs_topological(Q, fdim, facets)]
+            if self.geometry.has_elastic_layer:
+                fixed.append(fem.locate_dofs_topological(Q, 2, self.cell_tags.find(ELASTIC)))
+            self.bcs_free_translation.append(fem.dirichletbc(zero, np.unique(np.concatenate(fixed)), Q))
+        self.bcs = self.bcs_free_translation + [pin]
+
+    def _surface_dofs(self, tag):
+        """Owned dofs (in W) of u_1, u_2 at the nodes of a tagged surface, and their reference coordinates."""
+        if self.has_potential:
+            Uc, to_W = self.U.collapse()
+        else:
+            imap = self.W.dofmap.index_map
+            Uc, to_W = self.W, np.arange(2 * (imap.size_local + imap.num_ghosts))
+        dofs = fem.locate_dofs_topological(Uc, 1, self.facet_tags.find(tag))  # blocked (node) indices
+        coords = Uc.tabulate_dof_coordinates()[dofs, :2]
+        bs = Uc.dofmap.index_map_bs
+        to_W = np.asarray(to_W)
+        d1, d2 = to_W[bs * dofs], to_W[bs * dofs + 1]
+        owned = d1 < self.n_owned  # each node once over the ranks
+        return coords[owned], d1[owned], d2[owned]
+
+    # --- loads ----------------------------------------------------------------------------------------
+    def set_loads(self, P: float | None = None, V: float | None = None) -> None:
+        if P is not None:
+            self.P.value = float(P)
+        if V is not None:
+            if V != 0.0 and not self.has_potential:
+                raise InputError("this model has no potential unknowns (no DE layer or electric=False): V̄ must be 0")
+            self.V.value = float(V)
+
+    @property
+    def loads(self) -> dict:
+        return {"P": float(self.P.value), "V": float(self.V.value)}
+
+    # --- scalars ----------------------------------------------------------------------------------------
+    def scalar(self, name: str) -> float:
+        return self.comm.allreduce(fem.assemble_scalar(self.forms[name]), op=MPI.SUM)
+
+    def cavity_volume(self) -> float:
+        return self.scalar("cavity")
+
+    def mean_inner_stretch(self) -> float:
+        """(V_cav / V_cav(0))^(1/3): lambda_i on the symmetric branch, a volume measure off it.
+
+        Normalised by the discrete reference volume, so the polygonal inner boundary adds no bias."""
+        return (self.cavity_volume() / self.reference_cavity_volume) ** (1.0 / 3.0)
+
+    def inner_stretches(self) -> tuple[float, float]:
+        """(min, max) of |x|/|X| over the mesh vertices of the inner surface (they lie on R = R_i)."""
+        coords, d1, d2 = self._inner
+        a = self.w.x.array
+        R = np.hypot(coords[:, 0], coords[:, 1])
+        on = np.isclose(R, self.geometry.R_i, rtol=0, atol=1e-12)
+        lam = np.hypot(coords[on, 0] + a[d1[on]], coords[on, 1] + a[d2[on]]) / R[on]
+        lo = self.comm.allreduce(lam.min() if lam.size else np.inf, op=MPI.MIN)
+        hi = self.comm.allreduce(lam.max() if lam.size else -np.inf, op=MPI.MAX)
+        return lo, hi
+
+    def energy(self) -> float:
+        return self.scalar("energy")
+
+    @property
+    def n_dofs(self) -> int:
+        return self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
+
+    # --- the rigid translation ------------------------------------------------------------------------
+    def translation_shift(self) -> float:
+        """c such that int rho (u_2 - c) dX = 0 for the current state."""
+        return self.scalar("rho_u2") / self.scalar("rho")
+
+    def remove_translation(self) -> None:
+        """Shift u_2 by a constant (a null vector) so that the state satisfies int rho u_2 dX = 0."""
+        self.w.x.array[self._u2_dofs] -= self.translation_shift()
+        self.w.x.scatter_forward()
+
+    def translation_vector(self) -> PETSc.Vec:
+        """The rigid vertical translation u = e_2 (a null vector of the tangent without the pin)."""
+        t = fem.Function(self.W)
+        t.x.array[self._u2_dofs] = 1.0
+        return compat.petsc_vector(t).copy()
+
+    # --- post-processing ---------------------------------------------------------------------------------
+    def outer_radial_profile(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(Theta, u_R) on the outer surface for local W-values (a state or an eigenvector), on every rank.
+
+        Theta is the reference polar angle from the north pole, u_R = u . e_R (the reference radial direction,
+        which is the current one on the fundamental branch).
+        """
+        return self.radial_profile(values, OUTER)
+
+    def radial_profile(self, values: np.ndarray, surface: int = OUTER) -> tuple[np.ndarray, np.ndarray]:
+        """(Theta, u_R) on the outer (OUTER) or the inner (INNER) surface, as `outer_radial_profile`."""
+        coords, d1, d2 = self._outer if surface == OUTER else self._inner
+        R = np.hypot(coords[:, 0], coords[:, 1])
+        uR = (values[d1] * coords[:, 0] + values[d2] * coords[:, 1]) / R
+        theta = np.arctan2(coords[:, 0], coords[:, 1])
+        theta = np.concatenate(self.comm.allgather(theta))
+        uR = np.concatenate(self.comm.allgather(uR))
+        theta, idx = np.unique(theta, return_index=True)
+        return theta, uR[idx]
+
+    def outer_radii(self) -> tuple[float, float]:
+        """(min, max) of the current distance |x| from the centre over the outer surface."""
+        coords, d1, d2 = self._outer
+        a = self.w.x.array
+        r = np.hypot(coords[:, 0] + a[d1], coords[:, 1] + a[d2])
+        lo = self.comm.allreduce(r.min() if r.size else np.inf, op=MPI.MIN)
+        hi = self.comm.allreduce(r.max() if r.size else -np.inf, op=MPI.MAX)
+        return lo, hi
+
+    def amplitude(self) -> float:
+        """A = (max |u| - min |u|)/R_o over the outer surface (Section 5.3, without the sign of delta A)."""
+        coords, d1, d2 = self._outer
+        a = self.w.x.array
+        m = np.hypot(a[d1], a[d2])
+        lo = self.comm.allreduce(m.min() if m.size else np.inf, op=MPI.MIN)
+        hi = self.comm.allreduce(m.max() if m.size else -np.inf, op=MPI.MAX)
+        return (hi - lo) / self.geometry.R_o
+
+    # --- state as plain data (a branch stores these) -----------------------------------------------------
+    def get_state(self) -> np.ndarray:
+        """The owned entries of the state (ghosts follow from them)."""
+        return self.w.x.array[: self.n_owned].copy()
+
+    def set_state(self, values: np.ndarray) -> None:
+        """Set the state from owned entries (or owned + ghost entries, whose ghosts are then refreshed)."""
+        self.w.x.array[: self.n_owned] = values[: self.n_owned]
+        self.w.x.scatter_forward()
+
+    @property
+    def n_owned(self) -> int:
+        return self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
