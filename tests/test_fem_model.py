@@ -40,7 +40,7 @@ def loaded(model, V=0.3, P=0.0):
 def test_paper_mesh_has_the_authors_size_and_is_mirror_symmetric():
     msh, cells, facets = build_mesh(BILAYER, "paper")
     x = msh.geometry.x[:, :2]
-    tri = msh.geometry.dofmap.array.reshape(-1, 3)
+    tri = compat.cell_vertices(msh)
     assert tri.shape[0] == 6000 and x.shape[0] == 3216  # 28 078 DOFs with P2 + P1, as the authors'
     key = lambda pts: {tuple(sorted(map(tuple, np.round(p, 10)))) for p in pts}
     mirrored = x * np.array([1.0, -1.0])

@@ -28,12 +28,19 @@ def vector_element(msh, degree: int):
     return ufl.VectorElement("Lagrange", msh.ufl_cell(), degree)
 
 
-def scalar_element(msh, degree: int):
-    """Continuous Lagrange scalar element."""
+def scalar_element(msh, degree: int, family: str = "Lagrange"):
+    """Scalar element: continuous Lagrange by default, or e.g. family="DG" for cellwise constants."""
     if NEW_API:
         import basix.ufl
-        return basix.ufl.element("Lagrange", msh.basix_cell(), degree)
-    return ufl.FiniteElement("Lagrange", msh.ufl_cell(), degree)
+        return basix.ufl.element(family, msh.basix_cell(), degree)
+    return ufl.FiniteElement(family, msh.ufl_cell(), degree)
+
+
+def cell_vertices(msh):
+    """Geometry node indices of each cell, shape (cells, nodes per cell)."""
+    dofmap = msh.geometry.dofmap
+    array = dofmap if NEW_API else dofmap.array
+    return array.reshape(msh.topology.index_map(msh.topology.dim).size_local, -1)
 
 
 def mixed_element(elements):

@@ -18,8 +18,7 @@ def _fields(model):
     msh = model.msh
     P1v = compat.function_space(msh, compat.vector_element(msh, 1))
     P1 = compat.function_space(msh, compat.scalar_element(msh, 1))
-    DG0 = compat.function_space(msh, ufl.FiniteElement("DG", msh.ufl_cell(), 0) if not compat.NEW_API else
-                                __import__("basix.ufl").ufl.element("DG", msh.basix_cell(), 0))
+    DG0 = compat.function_space(msh, compat.scalar_element(msh, 0, family="DG"))
     return P1v, P1, DG0
 
 
