@@ -86,7 +86,13 @@ def model_to_mesh(gmsh_model, comm, rank: int, gdim: int):
     """(mesh, cell_tags, facet_tags) from the gmsh model held by `rank`."""
     from dolfinx.io import gmshio
     out = gmshio.model_to_mesh(gmsh_model, comm, rank, gdim=gdim)
-    return out[0], out[1], out[2]
+    msh = out[0]
+    # Locating dofs on vertices, facets or cells needs entity-to-cell connectivity: 0.5 builds it lazily,
+    # 0.9 requires it up front.
+    tdim = msh.topology.dim
+    for dim in range(tdim + 1):
+        msh.topology.create_connectivity(dim, tdim)
+    return msh, out[1], out[2]
 
 
 def xdmf_file(comm, path: str):

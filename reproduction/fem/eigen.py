@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from mpi4py import MPI
+from scipy.integrate import trapezoid
 from petsc4py import PETSc
 from slepc4py import SLEPc
 
@@ -72,7 +73,7 @@ def legendre_coefficients(theta: np.ndarray, uR: np.ndarray, max_mode: int = MAX
     P = np.polynomial.legendre.legvander(x, max_mode)  # (n, max_mode+1)
     w = np.sin(theta)
     integrand = P * (uR * w)[:, None]
-    integral = np.trapz(integrand, theta, axis=0)
+    integral = trapezoid(integrand, theta, axis=0)
     return (2 * np.arange(max_mode + 1) + 1) / 2 * integral
 
 
