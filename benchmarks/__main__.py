@@ -12,7 +12,7 @@ import benchmarks
 def main(argv: list[str]) -> int:
     names = sorted(m.name for m in pkgutil.iter_modules(benchmarks.__path__)
                    if m.name.startswith("bench_") or m.name == "accuracy_cost")
-    wanted = [a for a in argv if not a.startswith("-")] or names
+    wanted = [a for a in argv if a.startswith("bench_") or a == "accuracy_cost"] or names
     for name in wanted:
         if name not in names:
             print(f"error: unknown benchmark {name}; have {', '.join(names)}", file=sys.stderr)

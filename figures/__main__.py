@@ -10,12 +10,13 @@ import sys
 import time
 
 import figures
-from figures.output import OUT, _atomic
+from figures.output import OUT
+from reproduction.files import atomic_write
 
 
 def main(argv: list[str]) -> int:
     names = sorted(m.name for m in pkgutil.iter_modules(figures.__path__) if m.name.startswith("fig"))
-    wanted = [a for a in argv if not a.startswith("-")] or names
+    wanted = [a for a in argv if a.startswith("fig")] or names
     unknown = set(wanted) - set(names)
     if unknown:
         print(f"error: unknown figure(s) {', '.join(sorted(unknown))}; have {', '.join(names)}", file=sys.stderr)
@@ -27,7 +28,7 @@ def main(argv: list[str]) -> int:
         importlib.import_module(f"figures.{name}").main()
         timings[name] = round(time.perf_counter() - start, 2)
         print(f"{name}: {timings[name]:.1f} s -> {OUT / name}.{{pdf,png,csv}}", flush=True)
-        _atomic(timings_path, lambda tmp: open(tmp, "w").write(json.dumps(timings, indent=1)))
+        atomic_write(timings_path, lambda tmp: open(tmp, "w").write(json.dumps(timings, indent=1)))
     return 0
 
 

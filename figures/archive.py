@@ -20,7 +20,8 @@ import tarfile
 import time
 from pathlib import Path
 
-from figures.output import OUT, _atomic
+from figures.output import OUT
+from reproduction.files import atomic_write
 
 ROOT = Path(__file__).resolve().parent.parent
 DIST = ROOT / "dist"
@@ -99,7 +100,7 @@ def build() -> Path:
                 info.size, info.mtime, info.mode = len(data), 0, 0o644
                 tar.addfile(info, io.BytesIO(data))
 
-    return _atomic(target, write)
+    return atomic_write(target, write)
 
 
 def verify(path: Path) -> list[str]:

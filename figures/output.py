@@ -5,30 +5,16 @@ from __future__ import annotations
 import csv
 import json
 import os
-import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
+from reproduction.files import atomic_write
 from reproduction.progress import Progress
 
 OUT = Path(os.environ.get("REPRODUCTION_FIGURES_OUT", Path(__file__).resolve().parent / "out"))
-
-
-def _atomic(path: Path, write: Callable[[str], None]) -> Path:
-    """Write through a temporary file in the same folder and rename: no file is ever half written."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return path
 
 
 def write_table(name: str, rows: Iterable[Mapping[str, Any]], parameters: Mapping[str, Any]) -> Path:
@@ -45,13 +31,13 @@ def write_table(name: str, rows: Iterable[Mapping[str, Any]], parameters: Mappin
             for row in rows:
                 w.writerow({k: (f"{v:.12g}" if isinstance(v, (float, np.floating)) else v) for k, v in row.items()})
 
-    return _atomic(OUT / f"{name}.csv", write)
+    return atomic_write(OUT / f"{name}.csv", write)
 
 
 def save_figure(fig, name: str) -> list[Path]:
     """figures/out/<name>.pdf and .png (no creation date in the PDF, so reruns give the same bytes)."""
     metadata = {"pdf": {"CreationDate": None}, "png": {}}
-    return [_atomic(OUT / f"{name}.{ext}", lambda tmp, ext=ext: fig.savefig(tmp, format=ext, dpi=150,
+    return [atomic_write(OUT / f"{name}.{ext}", lambda tmp, ext=ext: fig.savefig(tmp, format=ext, dpi=150,
                                                                          bbox_inches="tight",
                                                                          metadata=metadata[ext]))
             for ext in ("pdf", "png")]
@@ -60,7 +46,7 @@ def save_figure(fig, name: str) -> list[Path]:
 def write_scenes(name: str, scenes: Iterable) -> Path:
     """figures/out/<name>.scenes.json: every scene the figure computed, so each number can be recomputed."""
     text = json.dumps([s.to_dict() for s in scenes], indent=1)
-    return _atomic(OUT / f"{name}.scenes.json", lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    return atomic_write(OUT / f"{name}.scenes.json", lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
 
 
 def sweep(function: Callable, items: list, label: str, workers: int | None = None) -> list:

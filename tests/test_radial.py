@@ -1,6 +1,5 @@
 """The radially symmetric solution (Section 2.2): limits, balances, round trips, limit points."""
 
-import math
 
 import numpy as np
 import pytest

@@ -37,7 +37,7 @@ def write_states(model, path: str, states, modes=()) -> str:
 
     # principal stretches of the current state: in-plane eigenvalues of C_2D, and the hoop stretch x_1/X_1
     C2 = model._F2.T * model._F2
-    tr, det = ufl.tr(C2), ufl.det(C2)
+    tr = ufl.tr(C2)
     disc = ufl.sqrt(ufl.max_value((C2[0, 0] - C2[1, 1]) ** 2 + 4 * C2[0, 1] ** 2, 0.0))
     exprs = [compat.expression(ufl.sqrt((tr + disc) / 2), DG0), compat.expression(ufl.sqrt((tr - disc) / 2), DG0),
              compat.expression(model._hoop, DG0)]

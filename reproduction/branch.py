@@ -1,0 +1,214 @@
+"""A branch of equilibria is data: a list of points saved as it grows.
+
+Each point holds the continuation parameter, its scalar diagnostics (step size, Newton iterations, the
+parameter component of the tangent, events such as folds and bifurcations) and the problem's observables
+(for the balloon: P̄, V̄, the amplitude A of Section 5.3, lambda_i min/max, the inner volume, the energy, the
+smallest eigenvalues).  The state vector of each point is kept beside the table, so that a run can restart
+from its last points and a figure can draw any configuration without recomputation.
+
+On disk a branch `<path>` is `<path>.csv` (the `# key = value` parameter lines of `figures.output`, a header,
+one row per point) and `<path>.states/NNNNN.npy` (one array per point; under MPI one file per rank,
+`NNNNN.rK.npy`, each holding that rank's owned entries).  Every file is written to a temporary name in the same
+folder and renamed, so no reader ever sees a half-written file; a state is written before the table row that
+refers to it.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+
+from reproduction.errors import InputError
+from reproduction.files import atomic_write
+
+
+@dataclass
+class Point:
+    """One equilibrium: the parameter p, the state x (None once it lives only on disk) and scalar data."""
+
+    p: float
+    x: np.ndarray | None
+    data: dict[str, Any] = field(default_factory=dict)
+
+    def __getitem__(self, key: str) -> Any:
+        return self.p if key == "p" else self.data[key]
+
+
+def _format(value: Any) -> str:
+    if isinstance(value, (bool, np.bool_)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    return "" if value is None else str(value)
+
+
+def _parse(text: str) -> Any:
+    if text == "":
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+class Branch:
+    """Points in the order they were computed, optionally persisted under `path` (without extension).
+
+    `parameters` are written as the table's `# key = value` lines (scene, settings, what the columns mean).
+    `rank`/`size`: under MPI every rank stores its own part of each state; rank 0 alone writes the table.
+    `keep_states`: "all" keeps every state on disk, "last" only the last two (enough to resume).
+    """
+
+    def __init__(self, path: str | Path | None = None, parameter: str = "p",
+                 parameters: Mapping[str, Any] | None = None, rank: int = 0, size: int = 1,
+                 keep_states: str = "all"):
+        if keep_states not in ("all", "last"):
+            raise InputError(f"keep_states = {keep_states!r}: expected 'all' or 'last'")
+        self.path = None if path is None else Path(path)
+        self.parameter = parameter
+        self.parameters = dict(parameters or {})
+        self.rank, self.size, self.keep_states = rank, size, keep_states
+        self.points: list[Point] = []
+
+    # --- files ---------------------------------------------------------------------------------------
+    @property
+    def csv_path(self) -> Path:
+        return self.path.with_name(self.path.name + ".csv")
+
+    @property
+    def states_dir(self) -> Path:
+        return self.path.with_name(self.path.name + ".states")
+
+    def state_path(self, index: int) -> Path:
+        suffix = "" if self.size == 1 else f".r{self.rank}"
+        return self.states_dir / f"{index:05d}{suffix}.npy"
+
+    def _write_state(self, index: int, x: np.ndarray) -> None:
+        def write(tmp: str) -> None:
+            with open(tmp, "wb") as f:
+                np.save(f, np.asarray(x))
+
+        atomic_write(self.state_path(index), write)
+        if self.keep_states == "last" and index >= 2 and self.state_path(index - 2).exists():
+            self.state_path(index - 2).unlink()
+
+    def save_table(self) -> None:
+        """Rewrite the table (atomically) after the points' data changed in memory."""
+        if self.rank != 0:
+            return
+        columns = ["index", self.parameter] + list(dict.fromkeys(k for pt in self.points for k in pt.data
+                                                                 if k != self.parameter))
+
+        def write(tmp: str) -> None:
+            with open(tmp, "w", newline="", encoding="utf-8") as f:
+                for key, value in self.parameters.items():
+                    f.write(f"# {key} = {json.dumps(value, default=str)}\n")
+                w = csv.writer(f)
+                w.writerow(columns)
+                for i, pt in enumerate(self.points):
+                    w.writerow([i, _format(pt.p)] + [_format(pt.data.get(k)) for k in columns[2:]])
+
+        atomic_write(self.csv_path, write)
+
+    # --- growing -------------------------------------------------------------------------------------
+    def append(self, p: float, x: np.ndarray, data: Mapping[str, Any]) -> Point:
+        """Add a point and persist it (state first, then the table)."""
+        point = Point(float(p), np.array(x, copy=True), dict(data))
+        index = len(self.points)
+        self.points.append(point)
+        if self.path is not None:
+            self._write_state(index, point.x)
+            self.save_table()
+        return point
+
+    def truncate(self, n: int) -> None:
+        """Keep the first n points (a resumed run that redoes the tail)."""
+        del self.points[n:]
+        if self.path is not None:
+            self.save_table()
+
+    # --- reading -------------------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def __getitem__(self, i: int) -> Point:
+        return self.points[i]
+
+    def __iter__(self):
+        return iter(self.points)
+
+    def column(self, name: str) -> np.ndarray:
+        """The values of one column as floats (NaN where a point has none)."""
+        values = [pt.p if name == self.parameter or name == "p" else pt.data.get(name) for pt in self.points]
+        return np.array([math.nan if v is None or isinstance(v, str) else float(v) for v in values])
+
+    def state(self, i: int) -> np.ndarray:
+        """The state of point i (from memory, else from disk)."""
+        i = range(len(self.points))[i]
+        if self.points[i].x is None:
+            if self.path is None or not self.state_path(i).exists():
+                raise InputError(f"branch {self.path}: the state of point {i} was not kept")
+            self.points[i].x = np.load(self.state_path(i))
+        return self.points[i].x
+
+    def events(self, kind: str | None = None) -> list[Point]:
+        """Points flagged with an event ("fold", "bifurcation"), optionally of one kind."""
+        return [pt for pt in self.points if pt.data.get("event") and (kind is None or pt.data["event"] == kind)]
+
+    def rows(self) -> list[dict[str, Any]]:
+        return [{"index": i, self.parameter: pt.p, **pt.data} for i, pt in enumerate(self.points)]
+
+    @classmethod
+    def load(cls, path: str | Path, rank: int = 0, size: int = 1, keep_states: str = "all") -> "Branch":
+        """Read a saved branch (states are read lazily by `state`)."""
+        branch = cls(path, rank=rank, size=size, keep_states=keep_states)
+        if not branch.csv_path.exists():
+            raise InputError(f"no saved branch at {branch.csv_path}")
+        with open(branch.csv_path, encoding="utf-8") as f:
+            lines = f.read().splitlines()
+        header = [ln for ln in lines if ln.startswith("# ")]
+        for ln in header:
+            key, _, value = ln[2:].partition(" = ")
+            branch.parameters[key] = json.loads(value)
+        reader = csv.reader(lines[len(header):])
+        columns = next(reader)
+        branch.parameter = columns[1]
+        for row in reader:
+            values = dict(zip(columns, row))
+            data = {k: _parse(values[k]) for k in columns[2:] if _parse(values[k]) is not None}
+            branch.points.append(Point(float(values[columns[1]]), None, data))
+        return branch
+
+    @classmethod
+    def open(cls, path: str | Path | None, parameter: str = "p", parameters: Mapping[str, Any] | None = None,
+             rank: int = 0, size: int = 1, keep_states: str = "all", resume: bool = True,
+             match: tuple[str, ...] | None = None) -> "Branch":
+        """The saved branch at `path` if there is one, `resume` is set and it was computed with the same
+        `parameters` (those named in `match`, all by default; compared as JSON); else a new empty one (which
+        overwrites it as it grows)."""
+        parameters = dict(parameters or {})
+        if path is not None and resume and Path(str(path) + ".csv").exists():
+            branch = cls.load(path, rank, size, keep_states)
+            same = json.loads(json.dumps(parameters, default=str))
+            keys = same if match is None else [k for k in match if k in same]
+            if all(branch.parameters.get(k) == same[k] for k in keys):
+                branch.parameters.update(same)
+                return branch
+        return cls(path, parameter, parameters, rank, size, keep_states)
+
+
+def concatenate_rows(branches: Iterable[tuple[str, Branch]]) -> list[dict[str, Any]]:
+    """The rows of several labelled branches, one table (for a figure's CSV)."""
+    return [{"branch": label, **row} for label, branch in branches for row in branch.rows()]

@@ -1,0 +1,342 @@
+"""The continuation algorithm, the branch as data and branch switching, on small problems with known answers.
+
+Problems (all gradients of an energy, so J is symmetric and its eigenvalues are real, as for the balloon):
+* fold:           F = x^2 + p                                    (limit point at p = 0)
+* balloon:        F = P̄(lambda_i; V̄ = 0.3) - p of `reproduction.radial` (the snap-through of the DE monolayer)
+* pitchfork:      x = (a, y), E = p a^2/2 - a^4/4 + c a^6/6 + y.Ay/2 - a^2 e.y/2 - delta a;  the bifurcated
+                  branch is p = alpha a^2 - c a^4, alpha = 1 + e.A^-1 e/2 (subcritical: it leaves p = 0 towards
+                  p > 0 where a = 0 is stable, and turns at p_fold = alpha^2/(4c), a_fold^2 = alpha/(2c))
+* transcritical:  E = p a^2/2 - a^3/3 + y.Ay/2 - a^2 e.y/2;  bifurcated branch p = a + s a^2/2, s = e.A^-1 e
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from reproduction import branch_switching, continuation, radial
+from reproduction.branch import Branch
+from reproduction.errors import InputError
+from reproduction.scene import Geometry, Material
+
+RNG = np.random.default_rng(7)
+N = 4
+_M = RNG.standard_normal((N, N))
+A_SPD = _M @ _M.T + N * np.eye(N)
+E_VEC = RNG.standard_normal(N)
+S_COUPLING = float(E_VEC @ np.linalg.solve(A_SPD, E_VEC))
+QUINTIC = 2.0
+ALPHA = 1 + S_COUPLING / 2
+P_FOLD = ALPHA**2 / (4 * QUINTIC)
+A_FOLD = math.sqrt(ALPHA / (2 * QUINTIC))
+
+
+class DenseProblem:
+    """A problem given by its residual and a dense symmetric Jacobian (the continuation's interface)."""
+
+    def residual(self, x, p):
+        raise NotImplementedError
+
+    def J(self, x, p):
+        raise NotImplementedError
+
+    def jacobian(self, x, p):
+        inverse = np.linalg.inv(np.atleast_2d(self.J(x, p)))
+        self.factorisations = getattr(self, "factorisations", 0) + 1
+        return lambda rhs: [inverse @ r for r in rhs]
+
+    def inner(self, a, b):
+        return float(np.dot(a, b))
+
+    def observables(self, x, p):
+        return {"a": float(x[0])}
+
+    def eigenvalues(self, x, p):
+        return np.linalg.eigvalsh(np.atleast_2d(self.J(x, p)))[:2]
+
+    def null_vector(self, x, p):
+        w, v = np.linalg.eigh(np.atleast_2d(self.J(x, p)))
+        return v[:, np.argmin(np.abs(w))]
+
+
+class Fold(DenseProblem):
+    def residual(self, x, p):
+        return x**2 + p
+
+    def J(self, x, p):
+        return np.diag(2 * x)
+
+    def dF_dp(self, x, p):
+        return np.ones(1)
+
+
+class Pitchfork(DenseProblem):
+    def __init__(self, delta=0.0):
+        self.delta = delta
+
+    def residual(self, x, p):
+        a, y = x[0], x[1:]
+        return np.r_[p * a - a**3 + QUINTIC * a**5 - a * (E_VEC @ y) - self.delta, A_SPD @ y - a**2 * E_VEC / 2]
+
+    def J(self, x, p):
+        a, y = x[0], x[1:]
+        J = np.zeros((N + 1, N + 1))
+        J[0, 0] = p - 3 * a**2 + 5 * QUINTIC * a**4 - E_VEC @ y
+        J[0, 1:] = J[1:, 0] = -a * E_VEC
+        J[1:, 1:] = A_SPD
+        return J
+
+    def dF_dp(self, x, p):
+        return np.r_[x[0], np.zeros(N)]
+
+
+class Transcritical(Pitchfork):
+    def residual(self, x, p):
+        a, y = x[0], x[1:]
+        return np.r_[p * a - a**2 - a * (E_VEC @ y), A_SPD @ y - a**2 * E_VEC / 2]
+
+    def J(self, x, p):
+        a, y = x[0], x[1:]
+        J = np.zeros((N + 1, N + 1))
+        J[0, 0] = p - 2 * a - E_VEC @ y
+        J[0, 1:] = J[1:, 0] = -a * E_VEC
+        J[1:, 1:] = A_SPD
+        return J
+
+
+class RadialBalloon(DenseProblem):
+    """The DE monolayer t^d = 0.9 at V̄ = 0.3 under pressure control: F = P̄(lambda_i) - p."""
+
+    geometry, material, V = Geometry(0.9, 1.0), Material(), 0.3
+
+    def residual(self, x, p):
+        return np.atleast_1d(radial.pressure(x, self.V, self.geometry, self.material)) - p
+
+    def J(self, x, p):
+        h = 1e-30  # complex step: dP̄/dlambda_i exact to rounding
+        return np.atleast_2d(np.imag(radial.pressure(x + 1j * h, self.V, self.geometry, self.material)) / h)
+
+    def dF_dp(self, x, p):
+        return -np.ones(1)
+
+    def observables(self, x, p):
+        return {"lambda_i": float(x[0])}
+
+
+def on_pitchfork_branch(a, p):
+    return np.abs(p - (ALPHA * a**2 - QUINTIC * a**4))
+
+
+# --- folds ------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("predictor", ["secant", "tangent"])
+def test_passes_a_fold(predictor):
+    s = continuation.Settings(ds=0.05, ds_max=0.2, direction=1, p_min=-1.01, predictor=predictor)
+    result = continuation.pseudo_arclength(Fold(), np.array([-1.0]), -1.0, s, quiet=True)
+    x, p = result.branch.column("a"), result.branch.column("p")
+    assert result.status == "left parameter range"
+    assert np.max(np.abs(x**2 + p)) < 1e-9
+    assert x[0] == pytest.approx(-1.0) and x[-1] > 1.0  # from one half of the parabola to the other
+    (fold,) = result.branch.events("fold")
+    assert abs(fold.p) < 1e-4 and abs(fold.data["a"]) < 1e-2  # bracketed by a step of at most locate_ds
+
+
+def test_natural_continuation_stops_at_a_fold():
+    s = continuation.Settings(ds=0.1, ds_min=1e-5, ds_max=0.2)
+    result = continuation.natural(Fold(), np.array([-1.0]), -1.0, 1.0, s, quiet=True)
+    assert result.status == "step too small"
+    assert -1e-4 < result.branch[-1].p < 1e-12
+    assert np.max(np.abs(result.branch.column("a") ** 2 + result.branch.column("p"))) < 1e-9
+
+
+def test_natural_continuation_reaches_its_end():
+    s = continuation.Settings(ds=0.1, ds_max=0.3)
+    result = continuation.natural(Fold(), np.array([-2.0]), -4.0, -1.0, s, quiet=True)
+    assert result.status == "reached end"
+    assert result.branch[-1].p == -1.0 and result.branch[-1].data["a"] == pytest.approx(-1.0, abs=1e-9)
+
+
+def test_balloon_snap_through_folds_match_the_radial_solution():
+    """Both limit points of P̄(lambda_i) (maximum, then minimum) are passed, flagged and located (to 1e-7 in
+    lambda_i by `locate_crossing`) where `radial.pressure_limit_points` puts them."""
+    problem = RadialBalloon()
+    expected = radial.pressure_limit_points(problem.V, problem.geometry, problem.material, lambda_range=(1.0, 6.5))
+    assert [pt.kind for pt in expected] == ["maximum", "minimum"]
+    s = continuation.Settings(ds=0.02, ds_max=0.2, direction=1, p_min=-0.1, max_steps=400, eigen_floor=1e-2)
+    result = continuation.pseudo_arclength(problem, np.array([1.05]), float(problem.residual(np.array([1.05]), 0)[0]),
+                                           s, stop=lambda pt: pt.data["lambda_i"] > 6.5, quiet=True)
+    assert result.status == "stopped"
+    folds = result.branch.events("fold")
+    assert len(folds) == 2
+    for found, exact in zip(folds, expected):
+        assert found.data["lambda_i"] == pytest.approx(exact.lambda_i, abs=2e-3)  # bracketed by locate_ds
+        located = branch_switching.locate_crossing(problem, result.branch, result.branch.points.index(found), s,
+                                                   tol=1e-9)
+        assert located.x[0] == pytest.approx(exact.lambda_i, abs=1e-7)
+        assert located.p == pytest.approx(exact.P, abs=1e-10)
+    assert np.all(np.abs(problem.residual(result.branch.column("lambda_i"), 0)
+                         - result.branch.column("p")) < 1e-9)
+
+
+# --- bifurcations and switching -------------------------------------------------------------------------
+def _fundamental(problem, s):
+    return continuation.pseudo_arclength(problem, np.zeros(N + 1), 1.0, s, quiet=True)
+
+
+def test_pitchfork_detected_located_and_both_branches_followed():
+    s = continuation.Settings(ds=0.05, ds_max=0.1, direction=-1, p_min=-0.5, p_max=2.0)
+    fundamental = _fundamental(Pitchfork(), s)
+    (event,) = fundamental.branch.events("bifurcation")
+    assert abs(event.p) < 2e-3
+    critical = branch_switching.locate_crossing(Pitchfork(), fundamental.branch,
+                                                fundamental.branch.points.index(event), s, tol=1e-10)
+    assert abs(critical.p) < 1e-8
+    s2 = continuation.Settings(ds=0.01, ds_max=0.05, direction=1, p_min=-0.5, p_max=2.0)
+    branches = branch_switching.switch_at(Pitchfork(), critical, s2, quiet=True)
+    for sign, result in branches.items():
+        a, p = result.branch.column("a"), result.branch.column("p")
+        assert np.all(np.sign(a[1:]) == sign)  # the two halves of the pitchfork
+        assert np.max(on_pitchfork_branch(a, p)) < 1e-7
+        assert np.max(p) == pytest.approx(P_FOLD, abs=1e-5)  # subcritical: up to the turning point and back
+        (fold,) = result.branch.events("fold")
+        assert abs(abs(fold.data["a"]) - A_FOLD) < 0.02
+        assert fold.data["eig0"] * result.branch[1].data["eig0"] < 0  # unstable before the fold only
+
+
+def test_transcritical_branches_differ():
+    s = continuation.Settings(ds=0.05, ds_max=0.1, direction=-1, p_min=-0.5, p_max=2.0)
+    fundamental = _fundamental(Transcritical(), s)
+    (event,) = fundamental.branch.events("bifurcation")
+    critical = branch_switching.locate_crossing(Transcritical(), fundamental.branch,
+                                                fundamental.branch.points.index(event), s, tol=1e-10)
+    assert abs(critical.p) < 1e-8
+    s2 = continuation.Settings(ds=0.01, ds_max=0.05, direction=1, p_min=-0.5, p_max=0.5)
+    branches = branch_switching.switch_at(Transcritical(), critical, s2, quiet=True)
+    ends = {}
+    for sign, result in branches.items():
+        a, p = result.branch.column("a"), result.branch.column("p")
+        assert np.max(np.abs(p - (a + S_COUPLING * a**2 / 2))) < 1e-8
+        ends[sign] = (a[1], p[1])
+    # the two sides are not mirror images: p grows along a > 0 and falls along a < 0 (p = a + O(a^2))
+    assert ends[1][0] > 0 and ends[1][1] > 0 and ends[-1][0] < 0 and ends[-1][1] < 0
+
+
+def test_imperfection_selects_the_branch_of_its_sign():
+    s = continuation.Settings(ds=0.02, ds_max=0.05, direction=-1, p_min=-0.3, p_max=2.0, max_steps=400)
+    results = branch_switching.imperfect_branches(Pitchfork, lambda pb: np.zeros(N + 1), 0.5, s,
+                                                  amplitudes=(1e-4, -1e-4), quiet=True)
+    for delta, result in results.items():
+        a, p = result.branch.column("a"), result.branch.column("p")
+        far = np.abs(a) > 0.2
+        assert np.all(np.sign(a[far]) == np.sign(delta))
+        assert np.max(on_pitchfork_branch(a[far], p[far])) < 1e-3  # the imperfect path shadows the branch
+        assert np.max(p[far]) == pytest.approx(P_FOLD, abs=1e-3)
+
+
+# --- the known trap: a large step over the turning point of a subcritical branch ------------------------
+def test_large_steps_jump_over_the_subcritical_turning_point_unless_safeguarded():
+    """With the bare algorithm (Newton failure alone halves the step) a step of 0.2 passes the imperfect limit
+    point and lands on the far side of the a ~ 0 path: the bifurcated branch is never visited.  With the
+    safeguards (angle, corrector distance, eigenvalue changes) the same start follows it to its fold."""
+    common = dict(direction=-1, p_min=-0.3, p_max=2.0, max_steps=300)
+    bare = continuation.Settings(ds=0.2, ds_max=0.2, growth=1.0, safeguards=False, **common)
+    jumped = continuation.pseudo_arclength(Pitchfork(1e-4), np.zeros(N + 1), 0.5, bare, quiet=True)
+    assert np.max(np.abs(jumped.branch.column("a"))) < 0.01
+
+    safe = continuation.Settings(ds=0.2, ds_max=0.2, **common)
+    followed = continuation.pseudo_arclength(Pitchfork(1e-4), np.zeros(N + 1), 0.5, safe, quiet=True)
+    a, p = followed.branch.column("a"), followed.branch.column("p")
+    assert np.max(a) > 0.8
+    assert np.max(p[a > 0.2]) == pytest.approx(P_FOLD, abs=1e-3)
+    assert followed.rejected > 0  # the steps were refused, not silently taken
+
+
+def test_short_steps_are_not_refused_for_their_turn():
+    """Below unchecked_ds the angle test no longer refuses a step (no shorter step would resolve a singular
+    point); such steps are flagged "sharp".  With an absurdly strict max_angle every step ends up so short."""
+    s = continuation.Settings(ds=1e-3, ds_min=1e-7, ds_max=1e-3, direction=1, max_angle=1e-12, unchecked_ds=1e-4,
+                              max_steps=5, growth=1.0)
+    result = continuation.pseudo_arclength(Fold(), np.array([-0.1]), -0.01, s, quiet=True)
+    assert result.status == "max steps" and result.rejected > 0
+    steps = result.branch.points[1:]
+    assert all(pt.data["ds"] <= 1e-4 and pt.data["event"] == "sharp" for pt in steps)
+    assert np.max(np.abs(result.branch.column("a") ** 2 + result.branch.column("p"))) < 1e-9
+
+
+# --- the bordered solve ------------------------------------------------------------------------------
+def test_one_factorisation_per_corrector_iteration():
+    problem = Fold()
+    s = continuation.Settings(ds=0.05, direction=1, p_max=-0.2)
+    result = continuation.pseudo_arclength(problem, np.array([-1.0]), -1.0, s, quiet=True)
+    assert result.rejected == 0 and len(result.branch) > 5
+    start = result.branch[0].data["newton"] + 1  # Newton at p0, then the tangent there
+    iterations = [pt.data["newton"] for pt in result.branch.points[1:]]
+    assert min(iterations) > 0
+    # each corrector iteration factorises once (its two solves share it) and nothing else does
+    assert problem.factorisations == start + sum(iterations)
+
+
+# --- persistence -----------------------------------------------------------------------------------------
+def test_branch_is_saved_as_it_grows_and_resumes(tmp_path):
+    path = tmp_path / "fold"
+    s = continuation.Settings(ds=0.05, ds_max=0.2, direction=1, p_min=-1.01, max_steps=8)
+    first = continuation.pseudo_arclength(Fold(), np.array([-1.0]), -1.0, s,
+                                          branch=Branch(path, parameter="P", parameters={"case": "fold"}),
+                                          quiet=True)
+    assert first.status == "max steps" and len(first.branch) == 9
+    saved = Branch.load(path)
+    assert saved.parameter == "P" and saved.parameters["case"] == "fold"
+    assert np.allclose(saved.column("P"), first.branch.column("P"), rtol=0, atol=0)
+    assert np.array_equal(saved.state(-1), first.branch.state(-1))
+    # resume to the end of the range: the same path as one uninterrupted run
+    s_more = continuation.Settings(ds=0.05, ds_max=0.2, direction=1, p_min=-1.01, max_steps=200)
+    resumed = continuation.pseudo_arclength(Fold(), None, None, s_more, branch=Branch.open(path), quiet=True)
+    whole = continuation.pseudo_arclength(Fold(), np.array([-1.0]), -1.0, s_more, quiet=True)
+    assert resumed.status == whole.status == "left parameter range"
+    assert resumed.branch.column("a")[-1] > 1.0
+    assert np.max(np.abs(resumed.branch.column("a") ** 2 + resumed.branch.column("P"))) < 1e-9
+    assert len(Branch.load(path)) == len(resumed.branch)
+    assert [int(v) for v in Branch.load(path).column("step")] == list(range(len(resumed.branch)))
+    # other parameters: a new branch, not the saved one
+    assert len(Branch.open(path, parameters={"case": "fold"})) == len(resumed.branch)
+    assert len(Branch.open(path, parameters={"case": "another"})) == 0
+
+
+def test_no_half_written_files(tmp_path, monkeypatch):
+    """A crash while writing leaves the previous table intact and no temporary file behind."""
+    path = tmp_path / "b"
+    branch = Branch(path, parameters={"k": 1})
+    branch.append(0.0, np.zeros(3), {"a": 1.0})
+    before = branch.csv_path.read_text()
+
+    class FailingWriter:  # writes part of a row, then the disk is full
+        def __init__(self, f):
+            self.f = f
+
+        def writerow(self, row):
+            self.f.write("0,1.0,")
+            raise OSError("disk full")
+
+    monkeypatch.setattr("reproduction.branch.csv.writer", FailingWriter)
+    with pytest.raises(OSError):
+        branch.append(1.0, np.ones(3), {"a": 2.0})
+    monkeypatch.undo()
+    assert branch.csv_path.read_text() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["b.csv", "b.states"]
+    assert all(not p.name.startswith(".") for p in branch.states_dir.iterdir())
+
+
+def test_keep_last_states_only(tmp_path):
+    branch = Branch(tmp_path / "b", keep_states="last")
+    for k in range(5):
+        branch.append(float(k), np.full(2, k), {})
+    assert sorted(p.name for p in branch.states_dir.iterdir()) == ["00003.npy", "00004.npy"]
+    assert np.array_equal(Branch.load(tmp_path / "b").state(-1), np.full(2, 4.0))
+
+
+def test_bad_settings_raise_input_error():
+    with pytest.raises(InputError, match="predictor"):
+        continuation.Settings(predictor="cubic")
+    with pytest.raises(InputError, match="ds_min"):
+        continuation.Settings(ds=1.0, ds_max=0.5)
+    with pytest.raises(InputError, match="no saved branch"):
+        Branch.load("/nonexistent/branch")
