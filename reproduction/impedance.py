@@ -37,9 +37,11 @@ from reproduction import radial, stroh
 from reproduction.errors import InputError
 from reproduction.scene import ELECTRICAL_READINGS, Geometry, Material
 
-#: Steps per unit of M |ln(r_b/r_a)|: the RK4 propagator is accurate to (M h)^4 per step.
+#: Steps per unit of M s |ln(r_b/r_a)| (s: `stiffness_factor`): the RK4 propagator is accurate to (M s h)^4 per step.
 STEPS_PER_DECAY = 16.0
 MIN_STEPS = 32
+#: Cap of the Gent-stiffening part of `stiffness_factor`.
+MAX_STIFFNESS_FACTOR = 4.0
 
 
 @dataclass(frozen=True)
@@ -218,6 +220,29 @@ class LayerSweep:
     profile: tuple
 
 
+def stiffness_factor(states: WallStates, M, x_start, x_end, layer: str, trr0, mu, gent, indices):
+    """s = max(1, λ³, min(ρ(G)/ρ(G_0), MAX_STIFFNESS_FACTOR)) at the faces and the midpoint of the layer,
+    shape (B,): λ the hoop stretch, ρ the spectral radius of the Stroh matrix, G_0 that of the unstressed state
+    for the same M (ρ(G_0) ≈ M for large M).
+
+    The step count was set per unit of M |Δ ln r|, but the fastest exponent of a stressed layer can be much
+    larger: about M λ³ (λ³ = λ_θ/λ_r) in an inflated wall (13 M at λ = 2.34; at low m ρ/ρ(G_0) underrates it),
+    and 2-3 M next to the Gent locking limit (ρ/ρ(G_0); λ < 1 there).  Without s the hard cases t^d = 0.5
+    inflated to λ_i = 2.34 and t^e = 0.3 with G^e = 2.6 at 3% of its locking limit were 1.7e-6 and 7.5e-6 off
+    the shooting roots (tests/test_hard_cases.py; now 5e-7 and 3e-7).  States no stiffer than the unstressed one
+    keep the count they had.  Closer to locking than the paths go (beyond the cap) the error grows again.
+    """
+    lam, d, trr = layer_profile(states, x_start, x_end, 1, layer, trr0)     # faces and midpoint
+    idx = list(indices)
+    G = stroh.stroh_matrix(np.asarray(M, float)[:, None], lam, d, trr, mu, gent)[..., idx, :][..., :, idx]
+    G0 = stroh.stroh_matrix(np.asarray(M, float), 1.0, 0.0, 0.0, mu, np.inf)[..., idx, :][..., :, idx]
+    rho = np.abs(np.linalg.eigvals(G)).max(axis=(-2, -1))
+    rho0 = np.abs(np.linalg.eigvals(G0)).max(axis=-1)
+    # ρ/ρ(G_0) diverges at the locking limit itself: capped (paths stop at I1 - 3 = 0.9 G, where it is 2-3), so
+    # that one state near locking cannot blow up the step count its whole batch shares
+    return np.maximum(np.maximum(1.0, lam.max(axis=-1) ** 3), np.minimum(rho / rho0, MAX_STIFFNESS_FACTOR))
+
+
 def layer_sweep(states: WallStates, M, layer: str, indices, steps_per_decay=STEPS_PER_DECAY) -> LayerSweep:
     """Set up the Riccati integration of the DE layer (r_i -> r_m) or the elastic layer (r_o -> r_m)."""
     mat = states.material
@@ -227,7 +252,8 @@ def layer_sweep(states: WallStates, M, layer: str, indices, steps_per_decay=STEP
     else:
         x_start, x_end = np.log(states.r_o), np.log(states.r_m)
         trr0, mu, gent = np.zeros(states.size), mat.mu_ratio, mat.Ge
-    n = steps_for(M, x_end - x_start, steps_per_decay)
+    n = steps_for(M * stiffness_factor(states, M, x_start, x_end, layer, trr0, mu, gent, indices), x_end - x_start,
+                  steps_per_decay)
     lam, d, trr = layer_profile(states, x_start, x_end, n, layer, trr0)
     G = stroh.stroh_matrix(np.asarray(M, float)[:, None], lam, d, trr, mu, gent)
     G = G[..., list(indices), :][..., :, list(indices)]

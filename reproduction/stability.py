@@ -120,11 +120,19 @@ def _evaluate(paths, lambdas, m, electrical):
     flat = lambdas.reshape(len(paths), -1)
     batches = [p.states(row) for p, row in zip(paths, flat)]
     states = impedance.concatenate(batches)
-    # a batch shares its step count (set by its thickest wall): group walls of similar thickness
+    # a batch shares its step count (set by its thickest and stiffest wall, impedance.stiffness_factor): group
+    # walls of similar thickness and stiffness (hoop stretch cubed, Gent factor of the most strained fibre), so
+    # that the stiff states near the end of a path do not multiply the steps of all the others (Fig. 4 sweep:
+    # 17 s instead of 6 s CPU without this grouping)
     thickness_class = np.ceil(4.0 * np.log2(np.log(states.r_o / states.r_i)))
+    mat, lam_i, lam_m = states.material, states.r_i / states.R_i, states.r_m / states.R_m
+    stiffness = np.maximum(lam_i**3, radial.gent_stiffening(lam_i, mat.Gd) if states.has_de_layer else 1.0)
+    if states.has_elastic_layer:
+        stiffness = np.maximum(stiffness, radial.gent_stiffening(lam_m, mat.Ge))
+    stiffness_class = np.ceil(2.0 * np.log2(np.maximum(stiffness, 1.0)))
     sign, log_abs = np.empty(states.size), np.empty(states.size)
-    for cls in np.unique(thickness_class):
-        members = np.nonzero(thickness_class == cls)[0]
+    for cls in np.unique(np.stack([thickness_class, stiffness_class], axis=1), axis=0):
+        members = np.nonzero((thickness_class == cls[0]) & (stiffness_class == cls[1]))[0]
         for i in range(0, members.size, BATCH):
             chunk = members[i:i + BATCH]
             sign[chunk], log_abs[chunk] = impedance.bifurcation_terms(states.take(chunk), m, electrical)
