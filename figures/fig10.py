@@ -1,0 +1,78 @@
+"""Fig. 10: deformed sections of the bilayer t^d = 0.9, t^e = 0.9, mu^e/mu^d = 10, V̄ = 0.3 on both branches.
+
+Left of each section |u|/R_o, right the layers (orange: DE, blue: elastomer); right panel: the points on the
+bifurcation diagram.  One branch grows an equatorial protrusion, the other collapses the poles (Section 5.3).
+Uses the branches of Fig. 9 (computed here if missing: about 1 min with the coarse mesh).
+"""
+
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from figures import postbuckling as fp
+from figures.markers import mark
+from figures.output import save_figure, write_table
+
+NAME = "fig10"
+TE = 0.9
+AMPLITUDES = (0.05, 0.15, 0.28)
+
+
+def sections_figure(name, te, side, deltas, amplitudes, argv, thickness=False):
+    """Sections at the points of the branches nearest to `amplitudes`, and the diagram; with `thickness`, a
+    panel of the wall thickness along the polar angle at the same points (necking)."""
+    mesh = fp.mesh_name(argv)
+    case, critical, runs = fp.imperfect_branches(te, side, mesh, deltas)
+    n = len(amplitudes)
+    fig = plt.figure(figsize=(3.0 * n + 5.0, 3.5 * len(runs) + 2.5 * thickness + 0.5), layout="constrained")
+    grid = fig.add_gridspec(len(runs) + int(thickness), n + 2)
+    diagram = fig.add_subplot(grid[: len(runs), n:])
+    profile = fig.add_subplot(grid[len(runs), :]) if thickness else None
+    rows, sections, shades = [], [], []
+    for r, (delta, (result, problem)) in enumerate(runs.items()):
+        colour = "tab:blue" if delta > 0 else "tab:red"
+        diagram.plot(result.branch.column("A_signed"), result.branch.column("P"), color=colour)
+        for c, index in enumerate(fp.picks(result, amplitudes)):
+            point = result.branch[index]
+            ax = fig.add_subplot(grid[r, c])
+            shades.append(fp.draw_section(ax, problem, result.branch.state(index), colorbar=False))
+            sections.append(ax)
+            label = f"{'ab'[r]}{c + 1}"
+            ax.set_title(f"{label}: $\\overline{{P}}$={point.p:.3f}, A={point.data['A_signed']:+.3f}", fontsize=8)
+            diagram.plot(point.data["A_signed"], point.p, "o", color=colour)
+            if profile is not None:
+                theta, h = problem.wall_thickness(result.branch.state(index))
+                profile.plot(np.degrees(theta), h, label=label)
+            diagram.annotate(label, (point.data["A_signed"], point.p), textcoords="offset points", xytext=(4, 4))
+            rows.append({"label": label, "delta_A": delta, "index": index, "P": point.p,
+                         "A_signed": point.data["A_signed"], "lambda_i_min": point.data["lambda_i_min"],
+                         "lambda_i_max": point.data["lambda_i_max"]})
+    if shades:  # one colour scale for every section
+        top = max(float(np.max(s.get_array())) for s in shades)
+        for s in shades:
+            s.set_clim(0.0, top)
+        fig.colorbar(shades[-1], ax=sections, location="left", shrink=0.7, label=r"$\|u\|/R_o$")
+    if profile is not None:
+        profile.set_xlabel(r"$\Theta$ (degrees from the north pole)")
+        profile.set_ylabel("wall thickness")
+        profile.legend()
+        profile.grid(alpha=0.3)
+    mark(diagram, 0.0, critical["P"], "compression")
+    diagram.set_xlabel("$A$")
+    diagram.set_ylabel(r"$\overline{P}$")
+    diagram.grid(alpha=0.3)
+    save_figure(fig, name)
+    write_table(name, rows, {"te": te, "td": 0.9, "mu_ratio": 10, "V": 0.3, "side": side, "mesh": mesh,
+                             "impedance_threshold": critical})
+
+
+def main(argv=None):
+    sections_figure(NAME, TE, "compression", (1e-5, -1e-5), AMPLITUDES, argv)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

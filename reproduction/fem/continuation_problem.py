@@ -1,0 +1,216 @@
+"""The balloon model seen through the continuation's problem interface (`reproduction.continuation.Problem`).
+
+The state x is the array of owned entries of the model's unknown w = (u[, phi_inh]) (the vertical translation
+held by the model's pin); the parameter p is one load, P̄ or V̄, the other held at its current value.
+
+* residual, dF/dp: assembled by the model's `NewtonSolver` (Dirichlet entries zero, so every increment keeps
+  the boundary conditions); dR/dP̄ = -dV_cav/dw is the cavity-volume gradient (one facet assembly), dR/dV̄ the
+  model's central difference (exact: R is quadratic in V̄).
+* jacobian: one assembly and one MUMPS factorisation per call, reused for all the right-hand sides (the
+  bordered corrector's two solves); the KSP keeps MUMPS's symbolic analysis between calls.
+* inner product: <a, b> = a^T M b / |B_0| with M the displacement mass of weight 2 pi rho and |B_0| the
+  volume of the wall, i.e. the mean of u_a . u_b over the solid (mesh independent; the potential, slaved to
+  u, carries no weight); a step ds is a root-mean-square displacement (in R_o) combined with dP̄.
+  Reductions are over the model's communicator.
+* residual norm: the Euclidean norm of the assembled residual (the model's Newton tolerance).
+* observables: P̄, V̄, A (Section 5.3, unsigned; the sign of delta A is the caller's), lambda_i min/max on
+  the inner surface, the mean inner stretch (V_cav/V_cav(0))^(1/3), the cavity volume, the energy, the outer
+  radii, the Legendre coefficients c_1..c_8 of u_R on the outer surface (a signed measure of each mode), the
+  wall thickness min/max along the polar angle and the pole gap (the cavity's height on the axis).
+* eigenvalues / null vector: the model's SLEPc solver (`reproduction.fem.eigen.EigenSolver`): the
+  `track` lowest of the eigenvalues nearest zero of the pressure-controlled tangent.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from mpi4py import MPI
+from petsc4py import PETSc
+
+import dolfinx.fem.petsc
+
+from reproduction.errors import ConvergenceError, InputError
+from reproduction.fem import compat
+
+LEGENDRE_COLUMNS = 8
+
+
+class BalloonProblem:
+    """F(x, p) = R(w; P̄, V̄) with p = the load named `parameter` ("P" or "V")."""
+
+    def __init__(self, model, parameter: str = "P", newton=None, eigen=None, track: int = 2):
+        from reproduction.fem.newton import NewtonSolver
+
+        if parameter not in ("P", "V"):
+            raise InputError(f"continuation parameter {parameter!r}: expected 'P' or 'V'")
+        self.model, self.parameter = model, parameter
+        self.newton = newton or NewtonSolver(model)
+        self.eigen, self.track = eigen, track
+        imap = model.W.dofmap.index_map
+        self.n_owned = imap.size_local * model.W.dofmap.index_map_bs
+        self.M = dolfinx.fem.petsc.assemble_matrix(model.forms["mass"])
+        self.M.assemble()
+        self.volume = 2 * math.pi * model.scalar("rho")
+        self._a, self._b, self._c = self.M.createVecRight(), self.M.createVecLeft(), self.M.createVecRight()
+        self._translation = model.translation_vector().getArray()[: self.n_owned].copy()
+        self._rhs, self._sol = self.newton.b.duplicate(), self.newton.b.duplicate()
+        if eigen is None and track:
+            self.eigen = self._make_eigen()
+        self.counts = {"residual": 0, "factorisations": 0, "solves": 0, "eigen": 0}
+
+    def _make_eigen(self):
+        from reproduction.fem.eigen import EigenSolver
+        return EigenSolver(self.model, nev=max(4, 2 * self.track))
+
+    def with_parameter(self, parameter: str) -> "BalloonProblem":
+        """The same model, solvers and caches with the other load as parameter."""
+        other = object.__new__(BalloonProblem)
+        other.__dict__.update(self.__dict__)
+        other.parameter = parameter
+        return other
+
+    # --- state and loads --------------------------------------------------------------------------------
+    def load(self, x: np.ndarray, p: float) -> None:
+        """Put (x, p) into the model."""
+        model = self.model
+        model.w.x.array[: self.n_owned] = x
+        model.w.x.scatter_forward()
+        model.set_loads(**{self.parameter: p})
+
+    def state(self) -> np.ndarray:
+        """The model's current state as x."""
+        return self.model.w.x.array[: self.n_owned].copy()
+
+    @property
+    def p(self) -> float:
+        return float(getattr(self.model, self.parameter).value)
+
+    # --- the interface ------------------------------------------------------------------------------------
+    def residual(self, x, p):
+        self.load(x, p)
+        self.counts["residual"] += 1
+        return self.newton.residual().getArray().copy()
+
+    def residual_norm(self, r) -> float:
+        return math.sqrt(self.model.comm.allreduce(float(np.dot(r, r)), op=MPI.SUM))
+
+    def dF_dp(self, x, p):
+        self.load(x, p)
+        if self.parameter == "P":
+            # R = dE/dw - P dV_cav/dw, so dR/dP = -dV_cav/dw: one assembly of a facet form
+            v = self._rhs
+            with v.localForm() as local:
+                local.set(0.0)
+            dolfinx.fem.petsc.assemble_vector(v, self.model.forms["cavity_gradient"])
+            v.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            compat.set_bc(v, self.model.bcs)
+            return -v.getArray()
+        return self.newton.parameter_derivative(self.parameter, self._rhs).getArray().copy()
+
+    def jacobian(self, x, p):
+        self.load(x, p)
+        self.newton.tangent()
+        self.counts["factorisations"] += 1
+        ksp, rhs, sol = self.newton.ksp, self._rhs, self._sol
+
+        def solve(vectors):
+            out = []
+            for r in vectors:
+                rhs.getArray()[:] = r
+                ksp.solve(rhs, sol)
+                if ksp.getConvergedReason() < 0:
+                    raise ConvergenceError(f"MUMPS failed (KSP reason {ksp.getConvergedReason()}) at "
+                                           f"{self.model.loads}")
+                self.counts["solves"] += 1
+                out.append(sol.getArray().copy())
+            return out
+
+        return solve
+
+    def inner(self, a, b) -> float:
+        self._a.getArray()[:] = a
+        self._c.getArray()[:] = b
+        self.M.mult(self._a, self._b)
+        return float(self._b.dot(self._c)) / self.volume
+
+    # --- what a branch records -----------------------------------------------------------------------------
+    def observables(self, x, p) -> dict:
+        from reproduction.fem.eigen import legendre_coefficients
+
+        model = self.model
+        self.load(x, p)
+        model.remove_translation()  # A and u_R refer to the state with int rho u_2 dX = 0
+        lo, hi = model.inner_stretches()
+        r_lo, r_hi = model.outer_radii()
+        theta, uR = model.outer_radial_profile(model.w.x.array)
+        c = legendre_coefficients(theta, uR, LEGENDRE_COLUMNS)
+        out = {**model.loads, "A": model.amplitude(), "lambda_i_min": lo, "lambda_i_max": hi,
+               "lambda_bar": model.mean_inner_stretch(), "cavity_volume": model.cavity_volume(),
+               "energy": model.energy(), "r_o_min": r_lo, "r_o_max": r_hi}
+        out.update({f"c{m}": float(c[m]) for m in range(1, LEGENDRE_COLUMNS + 1)})
+        _, h = self._wall_thickness()
+        out.update({"thickness_min": float(h.min()), "thickness_max": float(h.max()),
+                    "pole_gap": self._pole_gap()})
+        self.load(x, p)  # back to the pinned state the continuation works with
+        return out
+
+    def _wall_thickness(self) -> tuple[np.ndarray, np.ndarray]:
+        """|x| on the outer surface minus |x| on the inner surface, node by node along the polar angle (the
+        structured mesh has the same angles on both), for the model's current state; on every rank."""
+        model = self.model
+        a = model.w.x.array
+        out = []
+        for (coords, d1, d2), radius in ((model._outer, model.geometry.R_o), (model._inner, model.geometry.R_i)):
+            R = np.hypot(coords[:, 0], coords[:, 1])
+            on = np.isclose(R, radius, rtol=0, atol=1e-9)  # vertices (P2 edge midpoints lie inside the arc)
+            theta = np.round(np.arctan2(coords[on, 0], coords[on, 1]), 7)
+            r = np.hypot(coords[on, 0] + a[d1[on]], coords[on, 1] + a[d2[on]])
+            theta = np.concatenate(model.comm.allgather(theta))
+            r = np.concatenate(model.comm.allgather(r))
+            out.append(dict(zip(theta.tolist(), r.tolist())))
+        common = sorted(set(out[0]) & set(out[1]))
+        return np.array(common), np.array([out[0][t] - out[1][t] for t in common])
+
+    def _pole_gap(self) -> float:
+        """x_2(north inner pole) - x_2(south inner pole): the cavity's height on the axis (0 at self-contact)."""
+        model = self.model
+        coords, d1, d2 = model._inner
+        a = model.w.x.array
+        on_axis = np.isclose(coords[:, 0], 0.0, atol=1e-12)
+        top = coords[on_axis, 1] + a[d2[on_axis]]
+        north = model.comm.allreduce(top.max() if top.size else -np.inf, op=MPI.MAX)
+        south = model.comm.allreduce(top.min() if top.size else np.inf, op=MPI.MIN)
+        return float(north - south)
+
+    def wall_thickness(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """(Theta, current wall thickness) along the reference polar angle at state x."""
+        self.load(x, self.p)
+        return self._wall_thickness()
+
+    def spectrum(self, x, p):
+        self.load(x, p)
+        self.counts["eigen"] += 1
+        return self.eigen.solve()
+
+    def eigenvalues(self, x, p):
+        if not self.track:
+            return np.zeros(0)
+        return self.spectrum(x, p).values[: self.track]
+
+    def null_vector(self, x, p) -> np.ndarray:
+        """The eigenvector of the eigenvalue nearest zero, as x (the pin's dof set to 0)."""
+        pair = min(self.spectrum(x, p).pairs, key=lambda q: abs(q.value))
+        vec = np.array(pair.vector[: self.n_owned], copy=True)
+        # SLEPc works without the pin; the continuation's states have the pinned u_2 fixed: shift u_2 so that
+        # the pinned dof is zero (a translation, a null vector of R's tangent).
+        return self._pinned(vec)
+
+    def _pinned(self, vec: np.ndarray) -> np.ndarray:
+        """vec minus the translation that makes its pinned dof (in `bcs`, not in `bcs_free_translation`) zero."""
+        model = self.model
+        free = set(np.concatenate([bc.dof_indices()[0] for bc in model.bcs_free_translation]).tolist())
+        pin = [d for bc in model.bcs for d in bc.dof_indices()[0].tolist() if d not in free and d < self.n_owned]
+        shift = model.comm.allreduce(float(vec[pin[0]]) if pin else 0.0, op=MPI.SUM)
+        return vec - shift * self._translation

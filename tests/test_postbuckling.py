@@ -1,0 +1,232 @@
+"""Post-buckling on the coarse mesh (Section 5.3): the statements of issue 6, computed.
+
+V̄ = 0.3, t^d = 0.9, mu^e/mu^d = 10.  Imperfection delta A = +-1e-5 R_o along the finite-element critical mode
+(the SLEPc eigenvector of the impedance method's critical m at its threshold); the impedance thresholds are
+used only for comparison.  A branch "leaves the fundamental branch" where its amplitude A first exceeds 1e-3
+(a hundred times delta A); for a subcritical branch that is next to its imperfect limit point.
+Branches are cut at A = 0.12 to keep the suite short (about 3.5 min on the 2 shared cores; the MPI comparison
+is marked slow).
+"""
+
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx", reason="the finite elements need Debian's python3-dolfinx")
+
+from reproduction import continuation  # noqa: E402
+from reproduction.fem import postbuckling as pb  # noqa: E402
+
+pytestmark = pytest.mark.fem
+A_STOP = 0.12
+DEPARTURE = 1e-3  # amplitude beyond which a point counts as bifurcated (a hundred times delta A)
+
+
+@pytest.fixture(scope="module")
+def modes(tmp_path_factory):
+    """Impedance thresholds and the FE critical eigenvectors, cached for the module."""
+    folder = tmp_path_factory.mktemp("modes")
+    cache = {}
+
+    def get(te, side):
+        if (te, side) not in cache:
+            case = pb.Case(te=te, side=side, A_max=A_STOP)
+            critical = pb.critical_mode(case)
+            vector = pb.critical_eigenvector(case, critical, folder / f"{te}-{side}.npy")
+            cache[te, side] = (case, critical, vector)
+        return cache[te, side]
+
+    return get
+
+
+@pytest.fixture(scope="module")
+def branches(modes):
+    cache = {}
+
+    def get(te, side, delta):
+        if (te, side, delta) not in cache:
+            case, critical, vector = modes(te, side)
+            result, _ = pb.imperfect_run(case, delta, critical=critical, mode=vector, quiet=True)
+            assert result.status == "stopped", result.status  # reached A_STOP
+            cache[te, side, delta] = result
+        return cache[te, side, delta]
+
+    return get
+
+
+def departure(result) -> float:
+    """P̄ where the imperfect path leaves the fundamental branch: its limit point if it turns there (a fold at
+    1e-3 < A < 0.02: subcritical side), else the first peak of the path's curvature (angle between successive
+    tangents per unit arclength), where it bends onto the bifurcated branch.  (A fixed amplitude such as
+    A = 1e-3 would not do: with the imperfection in the critical mode, A ~ delta A / (1 - P̄/P̄_c) reaches
+    any multiple of delta A at a fixed fraction of P̄_c by construction.)"""
+    for fold in result.branch.events("fold"):
+        if 1e-3 < fold.data["A"] < 0.02:
+            return fold.p
+    kappa = result.branch.column("angle") / result.branch.column("ds")
+    k = int(np.argmax(kappa > 5.0))
+    assert kappa[k] > 5.0, "the path never bends"
+    while k + 1 < len(kappa) and kappa[k + 1] > kappa[k]:
+        k += 1
+    return result.branch[k].p
+
+
+def bifurcated(result):
+    """(A, P) beyond the departure, sorted by A."""
+    A, P = result.branch.column("A"), result.branch.column("P")
+    keep = A > DEPARTURE
+    order = np.argsort(A[keep])
+    return A[keep][order], P[keep][order]
+
+
+@pytest.mark.parametrize("te", [0.95, 1.0])
+def test_odd_mode_pitchfork_is_symmetric_and_subcritical(modes, branches, te):
+    case, critical, _ = modes(te, "compression")
+    assert critical["m"] == 5
+    plus, minus = branches(te, "compression", 1e-5), branches(te, "compression", -1e-5)
+    # symmetric under delta A -> -delta A: the same P̄(A) on both branches (the mesh is mirror symmetric and
+    # P_5 is odd)
+    A_p, P_p = bifurcated(plus)
+    A_m, P_m = bifurcated(minus)
+    grid = np.linspace(0.01, 0.1, 10)
+    assert np.max(np.abs(np.interp(grid, A_p, P_p) - np.interp(grid, A_m, P_m))) < 5e-4
+    for result in (plus, minus):
+        P = result.branch.column("P")
+        fold = result.branch.events("fold")
+        assert fold, "the imperfect path of a subcritical pitchfork turns at a limit point"
+        # leaves within 1% of the impedance threshold, then P̄ rises (less compression) as A grows
+        assert departure(result) == pytest.approx(critical["P"], rel=1e-2)
+        assert P[-1] > min(P) + 0.05 * abs(critical["P"])
+        # unstable beyond the fold: an eigenvalue of the pressure-controlled tangent is negative
+        after = result.branch.points.index(fold[0])
+        assert all(pt.data["eig0"] < 0 for pt in result.branch.points[after + 1:])
+
+
+def test_even_mode_bifurcation_is_transcritical(modes, branches):
+    case, critical, _ = modes(0.9, "compression")
+    assert critical["m"] % 2 == 0
+    plus, minus = branches(0.9, "compression", 1e-5), branches(0.9, "compression", -1e-5)
+    for result in (plus, minus):
+        assert departure(result) == pytest.approx(critical["P"], rel=1e-2)
+    # the two branches differ: at the same amplitude the pressures differ by far more than the tolerance
+    A_p, P_p = bifurcated(plus)
+    A_m, P_m = bifurcated(minus)
+    grid = np.linspace(0.02, 0.1, 9)
+    assert np.min(np.abs(np.interp(grid, A_p, P_p) - np.interp(grid, A_m, P_m))) > 0.01
+
+
+def test_extension_necking_of_the_de_monolayer(modes, branches):
+    case, critical, _ = modes(1.0, "extension")
+    assert critical["m"] == 1
+    result = branches(1.0, "extension", 1e-5)
+    assert departure(result) == pytest.approx(critical["P"], rel=1e-2)
+    # the path passed the snap-through fold of P̄ before necking
+    assert result.branch.events("fold")[0].p > critical["P"]
+    # progressive thinning: the thinnest point of the wall thins monotonically along the branch
+    A = result.branch.column("A")
+    ratio = result.branch.column("thickness_min") / result.branch.column("thickness_max")
+    beyond = A > 1e-2
+    assert np.all(np.diff(ratio[beyond]) < 0)
+    assert ratio[-1] < 0.85
+
+
+def test_coated_balloon_does_not_neck():
+    """In extension only t^e = 1 necks: t^e = 0.95 passes its snap-through fold with no bifurcation up to the
+    stretch at which the monolayer necks (lambda_i = 1.67), the coating stiffening every mode."""
+    case = pb.Case(te=0.95, side="extension", P_range=(0.0, 2.0))
+    problem = pb.build_problem(case)
+    x0 = pb.ramp_voltage(problem, case.V)
+    result = continuation.pseudo_arclength(problem, x0, 0.0, pb.default_settings(case),
+                                           stop=lambda pt: pt.data["lambda_bar"] > 1.9, quiet=True)
+    assert result.status == "stopped"
+    kinds = [pt.data["event"] for pt in result.branch.events()]
+    assert "bifurcation" not in kinds
+    assert result.branch.column("A").max() < 1e-3  # still radially symmetric
+
+
+def test_large_steps_jump_over_the_turning_point_unless_safeguarded(modes):
+    """The known trap (issue 6): the DE monolayer in compression with the authors' settings (secant predictor,
+    fixed ds = 0.01, no other step control) passes the threshold and stays on the fundamental path; the
+    safeguarded step control follows the subcritical branch through its turning point."""
+    case, critical, vector = modes(1.0, "compression")
+    bare = pb.default_settings(case, ds=0.01, ds_max=0.01, growth=1.0, safeguards=False, max_steps=14)
+    problem = pb.build_problem(case, (vector, 1e-5))
+    jumped = continuation.pseudo_arclength(problem, pb.ramp_voltage(problem, case.V), 0.0, bare, quiet=True)
+    P, A = jumped.branch.column("P"), jumped.branch.column("A")
+    assert P[-1] < 2 * critical["P"]  # far past the threshold ...
+    assert np.max(A) < 2e-3  # ... with no buckle: the bifurcated branch was never visited
+    assert jumped.branch[-1].data["eig1"] < 0  # on an unstable path, silently
+
+    safe = pb.default_settings(case, ds=0.01, ds_max=0.01, max_steps=60)
+    problem = pb.build_problem(case, (vector, 1e-5))
+    followed = continuation.pseudo_arclength(problem, pb.ramp_voltage(problem, case.V), 0.0, safe,
+                                             stop=lambda pt: pt.data["A"] > 0.05, quiet=True)
+    assert followed.status == "stopped" and followed.rejected > 0
+    (fold,) = followed.branch.events("fold")
+    assert fold.p == pytest.approx(critical["P"], rel=1e-2)
+    assert followed.branch[-1].p > fold.p
+
+
+def test_switching_along_the_null_vector_matches_the_imperfect_branches(branches):
+    """Beyond the paper: on the perfect mesh the m = 5 crossing of the DE monolayer is an exact pitchfork; the
+    branches followed from it along +-phi coincide with the imperfect branches away from the threshold."""
+    case = pb.Case(te=1.0, A_max=A_STOP)
+    fundamental, problem = pb.fundamental_run(case, quiet=True)
+    out = pb.switch_run(case, fundamental, problem, quiet=True)
+    assert out["m"] == 5
+    assert out["P_c"] == pytest.approx(pb.critical_mode(case)["P"], rel=1e-2)
+    imperfect = bifurcated(branches(1.0, "compression", 1e-5))
+    grid = np.linspace(0.05, 0.1, 6)
+    for sign, result in out["branches"].items():
+        A, P = bifurcated(result)
+        assert np.max(np.abs(np.interp(grid, A, P) - np.interp(grid, *imperfect))) < 2e-3
+        assert math.copysign(1, result.branch[-1].data["A_signed"]) == sign
+
+
+MPI_SCRIPT = """
+import json
+from mpi4py import MPI
+from reproduction import continuation
+from reproduction.fem import postbuckling as pb
+case = pb.Case(te=1.0)
+problem = pb.build_problem(case, (5, 1e-5))
+x0 = pb.ramp_voltage(problem, case.V)
+result = continuation.pseudo_arclength(problem, x0, 0.0, pb.default_settings(case, max_steps=8), quiet=True)
+if MPI.COMM_WORLD.rank == 0:
+    print(json.dumps([[pt.p, pt.data["A"], pt.data["eig0"], pt.data["thickness_min"]] for pt in result.branch]))
+"""
+
+
+@pytest.mark.mpi
+@pytest.mark.slow  # 40 s; the model's own MPI test (test_fem_detect) is in the default suite
+@pytest.mark.skipif(shutil.which("mpirun") is None, reason="needs mpirun")
+def test_two_ranks_follow_the_same_branch():
+    """The continuation's reductions go through the problem: two MPI ranks give the serial branch."""
+    # os.environ is Python's copy, without what MPI_Init of this process set in the C environment (passing it
+    # explicitly keeps the child mpirun from taking itself for a singleton of this process)
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMP_NUM_THREADS="1")
+    run = lambda n: json.loads(subprocess.run(
+        ["mpirun", "-n", str(n), sys.executable, "-c", MPI_SCRIPT], env=env,
+        capture_output=True, text=True, check=True, timeout=600).stdout.strip().splitlines()[-1])
+    serial, parallel = np.array(run(1)), np.array(run(2))
+    assert serial.shape == parallel.shape
+    assert np.allclose(serial, parallel, rtol=1e-6, atol=1e-9)
+
+
+def test_impedance_mode_shape_and_fe_eigenvector_perturb_alike(modes, branches):
+    """The paper perturbs the mesh by the linear analysis' mode (here `thresholds.mode_shape` of the impedance
+    method); the FE critical eigenvector used elsewhere gives the same branch: the limit point of the DE
+    monolayer in compression to 1e-4 and P̄(A) to 1e-3."""
+    case, critical, _ = modes(1.0, "compression")
+    paper_way, _ = pb.imperfect_run(case, 1e-5, critical=critical, mode="impedance", quiet=True)
+    ours = branches(1.0, "compression", 1e-5)
+    (fold_paper,), (fold_ours,) = paper_way.branch.events("fold"), ours.branch.events("fold")
+    assert fold_paper.p == pytest.approx(fold_ours.p, abs=1e-4)
+    grid = np.linspace(0.02, 0.1, 5)
+    assert np.max(np.abs(np.interp(grid, *bifurcated(paper_way)) - np.interp(grid, *bifurcated(ours)))) < 1e-3
