@@ -371,7 +371,7 @@ class ModeShape:
     interface_residual: float   # |(Z^e - Z^d) U(r_m)| / (|Z^e - Z^d| |U(r_m)|): small at a true root
 
 
-def _displacements_backward(sweep: LayerSweep, Z0, U_end):
+def displacements_backward(sweep: LayerSweep, Z0, U_end):
     """U at the step nodes of a layer from its value at the far end, U_k = (Φ11 + Φ12 Z_k)^-1 U_{k+1}."""
     Z = impedance_trace(sweep.propagators, Z0)[0]
     k = Z0.shape[-1]
@@ -402,12 +402,12 @@ def mode_shape(states: WallStates, m: int, electrical: str = "grounded-interface
     pieces = []
     if states.has_de_layer:
         sweep = layer_sweep(states, M, "de", de_idx)
-        pieces.append(_displacements_backward(sweep, stroh.inner_impedance(M, states.P, de_idx), u_m))
+        pieces.append(displacements_backward(sweep, stroh.inner_impedance(M, states.P, de_idx), u_m))
     if states.has_elastic_layer:
         sweep = layer_sweep(states, M, "elastic", el_idx)
         k_e = len(el_idx) // 2
         u_e = u_m[[u_idx.index(i) for i in el_idx[:k_e]]]
-        r, U = _displacements_backward(sweep, np.zeros((1, k_e, k_e)), u_e)
+        r, U = displacements_backward(sweep, np.zeros((1, k_e, k_e)), u_e)
         pieces.append((r[::-1], U[::-1]))
     r = np.concatenate([p[0] for p in pieces])
     U = np.concatenate([p[1][:, :2] for p in pieces])

@@ -59,21 +59,6 @@ class ModeShape:
         return float(abs(outer) / abs(inner))
 
 
-def _backwards(sweep: impedance.LayerSweep, Z0, u_end):
-    """U on the step nodes of one layer from U at its end (the interface), by the solver's own steps."""
-    k = Z0.shape[-1]
-    trace = impedance.impedance_trace(sweep.propagators, Z0)[0]
-    phi = sweep.propagators[0]
-    n = phi.shape[0]
-    U = np.empty((n + 1, k))
-    U[n] = u_end
-    for j in range(n - 1, -1, -1):
-        N = phi[j, :k, :k] + phi[j, :k, k:] @ trace[j]
-        U[j] = np.linalg.solve(N, U[j + 1])
-    x = sweep.x_start[0] + (sweep.x_end[0] - sweep.x_start[0]) * np.arange(n + 1) / n
-    return np.exp(x), U
-
-
 def mode_shape(path: stability.LoadingPath, lambda_i: float, m: int,
                electrical: str = "grounded-interface") -> ModeShape:
     """The buckled shape of mode m >= 1 at the critical stretch lambda_i on `path`."""
@@ -91,12 +76,12 @@ def mode_shape(path: stability.LoadingPath, lambda_i: float, m: int,
     r, Ur, Ut = {}, {}, {}
     if states.has_de_layer:
         sweep = impedance.layer_sweep(states, M, "de", de_idx)
-        rr, U = _backwards(sweep, stroh.inner_impedance(M, states.P, de_idx), u)
+        rr, U = impedance.displacements_backward(sweep, stroh.inner_impedance(M, states.P, de_idx), u)
         r["de"], Ur["de"], Ut["de"] = rr, U[:, 0], U[:, 1]
     if states.has_elastic_layer:
         sweep = impedance.layer_sweep(states, M, "elastic", el_idx)
         k = len(el_idx) // 2
-        rr, U = _backwards(sweep, np.zeros((1, k, k)), u[:k])
+        rr, U = impedance.displacements_backward(sweep, np.zeros((1, k, k)), u[:k])
         # the elastic layer is integrated from r_o inwards: store it ascending in r
         r["elastic"], Ur["elastic"], Ut["elastic"] = rr[::-1], U[::-1, 0], U[::-1, 1]
     scale = max(np.max(np.hypot(Ur[k_], Ut[k_])) for k_ in Ur)
