@@ -33,6 +33,7 @@ import dolfinx.fem.petsc
 
 from reproduction.errors import ConvergenceError, InputError
 from reproduction.fem import compat
+from reproduction.fem.mesh import INNER, OUTER
 
 LEGENDRE_COLUMNS = 8
 
@@ -162,7 +163,8 @@ class BalloonProblem:
         model = self.model
         a = model.w.x.array
         out = []
-        for (coords, d1, d2), radius in ((model._outer, model.geometry.R_o), (model._inner, model.geometry.R_i)):
+        for (coords, d1, d2), radius in ((model.surface_dofs(OUTER), model.geometry.R_o),
+                                         (model.surface_dofs(INNER), model.geometry.R_i)):
             R = np.hypot(coords[:, 0], coords[:, 1])
             on = np.isclose(R, radius, rtol=0, atol=1e-9)  # vertices (P2 edge midpoints lie inside the arc)
             theta = np.round(np.arctan2(coords[on, 0], coords[on, 1]), 7)
@@ -176,7 +178,7 @@ class BalloonProblem:
     def _pole_gap(self) -> float:
         """x_2(north inner pole) - x_2(south inner pole): the cavity's height on the axis (0 at self-contact)."""
         model = self.model
-        coords, d1, d2 = model._inner
+        coords, d1, d2 = model.surface_dofs(INNER)
         a = model.w.x.array
         on_axis = np.isclose(coords[:, 0], 0.0, atol=1e-12)
         top = coords[on_axis, 1] + a[d2[on_axis]]

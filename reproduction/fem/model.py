@@ -160,9 +160,20 @@ class BalloonModel:
         }
         self._build_bcs()
         self._u2_dofs = np.asarray(self.U.sub(1).collapse()[1])
+        # The surface tables keep the nodes' nominal (perfect-sphere) coordinates, which identify them by radius
+        # and angle even after an imperfection moved the mesh.
         self._outer = self._surface_dofs(OUTER)
         self._inner = self._surface_dofs(INNER)
+        self.refresh_reference()
+
+    def refresh_reference(self) -> None:
+        """Recompute the reference cavity volume; call it after moving the mesh nodes (an imperfection,
+        Section 5.2)."""
         self.reference_cavity_volume = self.cavity_volume()
+
+    def surface_dofs(self, tag):
+        """(nominal coordinates, dofs of u_1, dofs of u_2) of the owned nodes of the OUTER or INNER surface."""
+        return {OUTER: self._outer, INNER: self._inner}[tag]
 
     # --- boundary conditions (all homogeneous: they act on Newton increments and eigenvectors) -----
     def _build_bcs(self):

@@ -183,7 +183,7 @@ def build_problem(case: Case, imperfection=None, track: int = 2, comm=MPI.COMM_W
             impedance_imperfection(model.msh, case, shape, amplitude)
         else:
             field_imperfection(model, shape, amplitude)
-        model.reference_cavity_volume = model.cavity_volume()  # the cavity of the perturbed section
+        model.refresh_reference()  # the surfaces and the cavity of the perturbed section
     return BalloonProblem(model, "P", track=track)
 
 
