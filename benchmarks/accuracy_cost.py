@@ -156,6 +156,9 @@ def fem_meshes():
     meshes = [(f"k={k} (arc {40 * k}, {20 * k}/thickness)", 1.0 / k, Density(arc=40 * k, per_thickness=20.0 * k))
               for k in FEM_LEVELS]
     meshes.append(("default", math.nan, "default"))          # mesh.py's "coarse" is k = 2
+    # unstructured interiors with the same boundary nodes (outside the convergence fit: h = nan)
+    meshes += [(f"unstructured k={k}", math.nan, Density(arc=40 * k, per_thickness=20.0 * k, structured=False))
+               for k in (2, 4)]
     if os.environ.get("REPRODUCTION_BENCH_PAPER_MESH"):
         meshes.append(("paper", math.nan, "paper"))
     return meshes
@@ -368,8 +371,8 @@ def write_answer(rows: list[dict]) -> str:
         "  bifurcation, located to 1e-4 in the load) on the DE monolayer t^d = 0.9, V̄ = 0.3, compression (m = 5);",
         "  error of P̄_c against the impedance threshold; mesh levels are the family",
         "  `Density(arc=40k, per_thickness=20k)`, k = 1, 2, 3, 4, 6 (k = 2 is mesh.py's `coarse`), and `default`",
-        "  (`paper` with REPRODUCTION_BENCH_PAPER_MESH=1).  mesh.py builds structured (transfinite) meshes only:",
-        "  there is no unstructured mesh to compare.  The FE error is the mesh error plus the quasi-incompressibility",
+        "  (`paper` with REPRODUCTION_BENCH_PAPER_MESH=1), and unstructured interiors (`Density(..., structured=False)`,",
+        "  same boundary nodes) at k = 2 and 4.  The FE error is the mesh error plus the quasi-incompressibility",
         "  error, about 1/(K/mu) (bench_fem's fundamental table): the extrapolations below give the second.",
         "",
     ]

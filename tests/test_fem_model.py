@@ -188,6 +188,20 @@ def test_fundamental_branch_agrees_with_the_radial_solution(default_states):
         assert hi3 - lo3 < 1e-5 and abs(0.5 * (lo3 + hi3) - lam3) < 1e-5
 
 
+def test_unstructured_mesh_keeps_the_boundary_nodes_and_the_fundamental_branch():
+    """An unstructured interior (same boundary nodes) gives the same symmetric state to the mesh error."""
+    ref = radial.equilibria(-0.3, 0.3, BILAYER, MAT)[0]
+    for structured in (True, False):
+        dens = Density(arc=80, per_thickness=40.0, structured=structured)
+        model = BalloonModel(BILAYER, MAT, ModelOptions(mesh=dens, kappa=1e4))
+        newton = loaded(model, V=0.3)
+        model.set_loads(P=-0.3)
+        newton.solve()
+        assert abs(model.mean_inner_stretch() - ref) < 2e-5
+    assert model.surface_dofs(OUTER)[0].shape[0] == BalloonModel(
+        BILAYER, MAT, ModelOptions(mesh=Density(arc=80, per_thickness=40.0))).surface_dofs(OUTER)[0].shape[0]
+
+
 # --- eigenvalues --------------------------------------------------------------------------------------------
 def test_legendre_identification_of_synthetic_profiles():
     theta = np.linspace(0, math.pi, 161)

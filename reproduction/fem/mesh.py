@@ -25,11 +25,15 @@ INNER, INTERFACE, OUTER, AXIS = 1, 2, 3, 4
 
 @dataclass(frozen=True)
 class Density:
-    """Elements along the half circle and per unit of wall thickness (at least `min_radial` per layer)."""
+    """Elements along the half circle and per unit of wall thickness (at least `min_radial` per layer).
+
+    structured=True: transfinite (mirror-symmetric about the equator, like the paper's mesh); False: the same
+    nodes on every boundary curve and an unstructured (frontal-Delaunay) interior."""
 
     arc: int
     per_thickness: float
     min_radial: int = 2
+    structured: bool = True
 
     def radial(self, thickness: float) -> int:
         return max(self.min_radial, round(self.per_thickness * thickness))
@@ -101,7 +105,8 @@ def _build_gmsh_model(gmsh, geometry: Geometry, dens: Density) -> None:
         for line in lines:
             mesh.setTransfiniteCurve(line, n_rad + 1)
         for s, c in zip(surfaces, corners):
-            mesh.setTransfiniteSurface(s, arrangement="Left", cornerTags=list(c))
+            if dens.structured:
+                mesh.setTransfiniteSurface(s, arrangement="Left", cornerTags=list(c))
     model = gmsh.model
     for tag, ents in cells.items():
         if ents:
