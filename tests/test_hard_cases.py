@@ -16,11 +16,11 @@ t^e = 0.2 7e-8, thick DE t^d = 0.5 1e-7 (compression) and 5.2e-7 (necking at λ_
 stiffness factor of `impedance.stiffness_factor`), near locking (t^e = 0.3, G^e = 2.6) 3.3e-7 (7.5e-6 before).
 """
 
-import math
 
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
+from strategies import walls
 from scipy.optimize import brentq
 
 from reproduction import impedance, radial, shooting, stability, stroh
@@ -153,12 +153,7 @@ def test_above_the_snap_through_voltage_the_path_starts_on_the_stiffened_branch(
 # --- property-based: random valid scenes ---------------------------------------------------------------------
 D = np.diag([1.0, 1.0, -1.0])
 
-ratios = st.floats(0.3, 0.995)
-walls = st.builds(
-    lambda td, te, log_mu, G, which: (Geometry(td if which != "elastic" else 1.0, te if which != "de" else 1.0),
-                                      Material(mu_ratio=10.0**log_mu, Gd=G, Ge=G)),
-    ratios, ratios, st.floats(-2, 3), st.one_of(st.just(math.inf), st.floats(5.0, 500.0)),
-    st.sampled_from(["bilayer", "de", "elastic"]))
+wall_cases = walls(min_ratio=0.3)
 
 
 def random_state(wall, u, V):
@@ -173,7 +168,7 @@ def random_state(wall, u, V):
 
 
 @settings(max_examples=40, deadline=None)
-@given(walls, st.floats(0, 1), st.floats(0, 0.6), st.integers(1, 40),
+@given(wall_cases, st.floats(0, 1), st.floats(0, 0.6), st.integers(1, 40),
        st.sampled_from(["grounded-interface", "passive-coating"]))
 def test_bifurcation_function_is_finite(wall, u, V, m, electrical):
     states = random_state(wall, u, V)
@@ -184,7 +179,7 @@ def test_bifurcation_function_is_finite(wall, u, V, m, electrical):
 
 
 @settings(max_examples=30, deadline=None)
-@given(walls, st.floats(0, 1), st.floats(0.05, 0.6), st.integers(1, 30))
+@given(wall_cases, st.floats(0, 1), st.floats(0.05, 0.6), st.integers(1, 30))
 def test_DZ_is_symmetric_on_random_scenes(wall, u, V, m):
     """D Z symmetric, D = diag(1, 1, -1) (docs/incremental.md §8), at every node of both layers, away from the
     poles of Z (checked where |Z| < 1e6 |Z(start)| + 1e6)."""
@@ -209,7 +204,7 @@ def test_DZ_is_symmetric_on_random_scenes(wall, u, V, m):
 
 
 @settings(max_examples=15, deadline=None)
-@given(walls, st.floats(0, 1), st.floats(0, 0.6), st.integers(2, 12))
+@given(wall_cases, st.floats(0, 1), st.floats(0, 0.6), st.integers(2, 12))
 def test_batch_and_single_evaluations_agree(wall, u, V, m):
     """Round trip through a batch: a state evaluated alone and inside a batch gives the same g (the step count
     is shared by the batch, so only to the discretisation error, 1e-6 relative in log|g| here)."""

@@ -1,19 +1,13 @@
 """Property-based checks over random valid scenes: no NaN, boundary tractions, round trips."""
 
-import math
 
 import numpy as np
 from hypothesis import given, settings, strategies as st
+from strategies import walls
 
 from reproduction import radial
-from reproduction.scene import Geometry, Material
 
-ratios = st.floats(0.2, 0.995)
-balloons = st.builds(
-    lambda td, te, log_mu, G, which: (Geometry(td if which != "elastic" else 1.0, te if which != "de" else 1.0),
-                                      Material(mu_ratio=10.0**log_mu, Gd=G, Ge=G)),
-    ratios, ratios, st.floats(-2, 3), st.one_of(st.just(math.inf), st.floats(5.0, 500.0)),
-    st.sampled_from(["bilayer", "de", "elastic"]))
+balloons = walls()
 
 
 def admissible_stretch(geometry, material, u):
