@@ -484,3 +484,60 @@ def markdown_table(rows: list[dict]) -> str:
     return head + "".join(
         "| " + " | ".join(cell(r[k]) for k in ("figure", "statement", "paper_value", "reproduced_value",
                                                 "tolerance", "status", "reason")) + " |\n" for r in rows)
+
+
+# --- Section 5.3, Figs. 9-13: post-buckling by finite elements (coarse mesh, delta A = +-1e-5) ---------------
+def _postbuckling_branches(te: float, side: str):
+    """(critical, plus, minus): the impedance threshold and the two imperfect FE branches, cut at A = 0.12."""
+    from reproduction.fem import postbuckling as pb
+
+    case = pb.Case(te=te, side=side, A_max=0.12)
+    critical = pb.critical_mode(case)
+    vector = pb.critical_eigenvector(case, critical)
+    runs = [pb.imperfect_run(case, d, critical=critical, mode=vector, quiet=True)[0] for d in (1e-5, -1e-5)]
+    return critical, runs[0], runs[1]
+
+
+def _curves_gap(plus, minus, grid):
+    from reproduction.fem.postbuckling import bifurcated
+    import numpy as np
+
+    (A_p, P_p), (A_m, P_m) = bifurcated(plus), bifurcated(minus)
+    return np.abs(np.interp(grid, A_p, P_p) - np.interp(grid, A_m, P_m))
+
+
+@claim("fig9-odd-pitchfork", "Fig. 9 / Sec. 5.3",
+       "for t^e = 0.95 and 1 the buckling mode is m = 5, the diagram is symmetric under δA -> -δA and the "
+       "bifurcation is a subcritical pitchfork, in good agreement with the theoretical threshold",
+       "m = 5, symmetric, subcritical", "branches equal to 5e-4 in P̄ for 0.01 <= A <= 0.1; departure within 1%",
+       slow=True)
+def _fig9_odd():
+    import numpy as np
+    from reproduction.fem.postbuckling import departure
+
+    rows, holds = [], True
+    for te in (0.95, 1.0):
+        critical, plus, minus = _postbuckling_branches(te, "compression")
+        gap = float(np.max(_curves_gap(plus, minus, np.linspace(0.01, 0.1, 10))))
+        folds = all(r.branch.events("fold") for r in (plus, minus))
+        off = max(abs(departure(r) / critical["P"] - 1) for r in (plus, minus))
+        rows.append(f"t^e={te}: m={critical['m']}, |ΔP̄(A)| <= {gap:.1e}, limit point: {folds}, "
+                    f"departure {100 * off:.2f}% from P̄_c={critical['P']:.5f}")
+        holds &= critical["m"] == 5 and gap < 5e-4 and folds and off < 1e-2
+    return Outcome("; ".join(rows), holds)
+
+
+@claim("fig9-even-transcritical", "Fig. 9 / Sec. 5.3",
+       "for t^e = 0.9 the buckling mode is even, not symmetric under δA -> -δA, and the bifurcation is "
+       "transcritical", "even m, two different branches", "branches differ by > 0.01 in P̄ for 0.02 <= A <= 0.1",
+       slow=True)
+def _fig9_even():
+    import numpy as np
+    from reproduction.fem.postbuckling import departure
+
+    critical, plus, minus = _postbuckling_branches(0.9, "compression")
+    gap = float(np.min(_curves_gap(plus, minus, np.linspace(0.02, 0.1, 9))))
+    off = max(abs(departure(r) / critical["P"] - 1) for r in (plus, minus))
+    return Outcome(f"m={critical['m']}, min |ΔP̄(A)| = {gap:.3f}, departure {100 * off:.2f}% from "
+                   f"P̄_c={critical['P']:.5f} (coarse mesh)",
+                   critical["m"] % 2 == 0 and gap > 0.01 and off < 1e-2)

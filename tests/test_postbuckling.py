@@ -22,10 +22,10 @@ pytest.importorskip("dolfinx", reason="the finite elements need Debian's python3
 
 from reproduction import continuation  # noqa: E402
 from reproduction.fem import postbuckling as pb  # noqa: E402
+from reproduction.fem.postbuckling import bifurcated, departure  # noqa: E402
 
 pytestmark = pytest.mark.fem
 A_STOP = 0.12
-DEPARTURE = 1e-3  # amplitude beyond which a point counts as bifurcated (a hundred times delta A)
 
 
 @pytest.fixture(scope="module")
@@ -58,31 +58,6 @@ def branches(modes):
         return cache[te, side, delta]
 
     return get
-
-
-def departure(result) -> float:
-    """P̄ where the imperfect path leaves the fundamental branch: its limit point if it turns there (a fold at
-    1e-3 < A < 0.02: subcritical side), else the first peak of the path's curvature (angle between successive
-    tangents per unit arclength), where it bends onto the bifurcated branch.  (A fixed amplitude such as
-    A = 1e-3 would not do: with the imperfection in the critical mode, A ~ delta A / (1 - P̄/P̄_c) reaches
-    any multiple of delta A at a fixed fraction of P̄_c by construction.)"""
-    for fold in result.branch.events("fold"):
-        if 1e-3 < fold.data["A"] < 0.02:
-            return fold.p
-    kappa = result.branch.column("angle") / result.branch.column("ds")
-    k = int(np.argmax(kappa > 5.0))
-    assert kappa[k] > 5.0, "the path never bends"
-    while k + 1 < len(kappa) and kappa[k + 1] > kappa[k]:
-        k += 1
-    return result.branch[k].p
-
-
-def bifurcated(result):
-    """(A, P) beyond the departure, sorted by A."""
-    A, P = result.branch.column("A"), result.branch.column("P")
-    keep = A > DEPARTURE
-    order = np.argsort(A[keep])
-    return A[keep][order], P[keep][order]
 
 
 @pytest.mark.parametrize("te", [0.95, 1.0])

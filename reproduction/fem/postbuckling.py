@@ -29,7 +29,7 @@ from mpi4py import MPI
 
 from reproduction import branch_switching, continuation
 from reproduction.branch import Branch
-from reproduction.errors import InputError
+from reproduction.errors import ConvergenceError, InputError
 from reproduction.scene import Geometry, Material
 
 PAPER_CASES = {
@@ -333,6 +333,36 @@ def switch_run(case: Case, fundamental, problem, paths=(None, None), settings=No
         if res.branch.path is not None:
             res.branch.save_table()
     return {"P_c": critical.p, "m": pair.mode, "purity": pair.purity, "branches": results, "critical": critical}
+
+
+# --- reading a branch: where it leaves the fundamental branch ---------------------------------------------
+BIFURCATED_AMPLITUDE = 1e-3  # amplitude beyond which a point counts as bifurcated (a hundred times delta A)
+
+
+def departure(result) -> float:
+    """P̄ where the imperfect path leaves the fundamental branch: its limit point if it turns there (a fold at
+    1e-3 < A < 0.02: subcritical side), else the first peak of the path's curvature (angle between successive
+    tangents per unit arclength), where it bends onto the bifurcated branch.  (A fixed amplitude such as
+    A = 1e-3 would not do: with the imperfection in the critical mode, A ~ delta A / (1 - P̄/P̄_c) reaches
+    any multiple of delta A at a fixed fraction of P̄_c by construction.)"""
+    for fold in result.branch.events("fold"):
+        if 1e-3 < fold.data["A"] < 0.02:
+            return fold.p
+    kappa = result.branch.column("angle") / result.branch.column("ds")
+    k = int(np.argmax(kappa > 5.0))
+    if kappa[k] <= 5.0:
+        raise ConvergenceError("the imperfect path never bends onto a bifurcated branch: no departure found")
+    while k + 1 < len(kappa) and kappa[k + 1] > kappa[k]:
+        k += 1
+    return result.branch[k].p
+
+
+def bifurcated(result):
+    """(A, P) beyond the departure, sorted by A."""
+    A, P = result.branch.column("A"), result.branch.column("P")
+    keep = A > BIFURCATED_AMPLITUDE
+    order = np.argsort(A[keep])
+    return A[keep][order], P[keep][order]
 
 
 def deformed_section(problem, x: np.ndarray) -> dict:
