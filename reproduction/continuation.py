@@ -419,6 +419,10 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
     finally:
         if stream is not None:
             stream.close()
+    return _finished(result, branch, start)
+
+
+def _finished(result: Result, branch: Branch, start: float) -> Result:
     result.steps = len(branch) - 1
     result.seconds = time.perf_counter() - start
     return result
@@ -495,6 +499,4 @@ def natural(problem, x0: np.ndarray, p0: float, p_end: float, settings: Settings
     finally:
         if stream is not None:
             stream.close()
-    result.steps = len(branch) - 1
-    result.seconds = time.perf_counter() - start
-    return result
+    return _finished(result, branch, start)
