@@ -342,9 +342,7 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
                 sec = (np.zeros_like(x_last), float(s.direction))
             tangent = tangent_at(problem, x_last, last.p, sec, s)
         steps_done = int(branch[-1].data.get("step", len(branch) - 1))
-        progress = Progress(s.max_steps, label, stream=stream)
-        progress.count = steps_done
-        with progress:
+        with Progress(s.max_steps, label, stream=stream, done=steps_done) as progress:
             while True:
                 last = branch[-1]
                 if steps_done >= s.max_steps:
@@ -451,9 +449,7 @@ def natural(problem, x0: np.ndarray, p0: float, p_end: float, settings: Settings
             _record(branch, corr.x, corr.p, data)
         ds = float(branch[-1].data.get("ds", s.ds))
         steps_done = int(branch[-1].data.get("step", len(branch) - 1))
-        progress = Progress(s.max_steps, label, stream=stream)
-        progress.count = steps_done
-        with progress:
+        with Progress(s.max_steps, label, stream=stream, done=steps_done) as progress:
             while True:
                 last = branch[-1]
                 if sign * (last.p - p_end) >= -1e-14 * max(1.0, abs(p_end)):

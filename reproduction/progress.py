@@ -10,8 +10,9 @@ class Progress:
     """`with Progress(total, "fig04 sweep") as bar: ... bar.step("t^e=0.45")` prints
     `fig04 sweep  12/60  20%  elapsed 3.1 s  ETA 12.4 s  t^e=0.45`."""
 
-    def __init__(self, total: int | None, label: str, stream=None, every: float = 0.0):
-        self.total, self.label, self.count = total, label, 0
+    def __init__(self, total: int | None, label: str, stream=None, every: float = 0.0, done: int = 0):
+        """`done`: steps already made (a resumed run), counted in the total but not in the ETA's rate."""
+        self.total, self.label, self.count, self._done = total, label, done, done
         self.stream = stream or sys.stderr
         self.every, self._last = every, 0.0
         self.start = time.perf_counter()
@@ -31,7 +32,7 @@ class Progress:
         self._last = now
         elapsed = now - self.start
         if self.total:
-            eta = elapsed / self.count * (self.total - self.count)
+            eta = elapsed / max(self.count - self._done, 1) * (self.total - self.count)
             head = f"{self.count}/{self.total} {100 * self.count / self.total:3.0f}%  elapsed {elapsed:.1f} s  ETA {eta:.1f} s"
         else:
             head = f"{self.count}  elapsed {elapsed:.1f} s"
