@@ -78,13 +78,15 @@ def switch_at(problem, critical: CriticalPoint, settings: Settings, paths: tuple
 
     The first step has length settings.ds (halved until its corrector converges); the corrector works on the
     hyperplane orthogonal to (phi, 0).
-    Returns {sign: Result}.  `run` goes to `pseudo_arclength` (stop, label, watch, quiet).
+    Returns {sign: Result}.  `run` goes to `pseudo_arclength` (stop, label, watch, quiet); a branch saved at
+    its path with the same parameters is resumed.
     """
     if not hasattr(problem, "null_vector"):
         raise InputError("switch_at: the problem gives no null vector")
     phi = np.asarray(problem.null_vector(critical.x, critical.p), dtype=float)
     phi_unit = unit_vector(problem, settings, phi, 0.0)
-    parameter, parameters = run.pop("parameter", "p"), run.pop("parameters", None)
+    parameter, parameters = run.pop("parameter", "p"), dict(run.pop("parameters", None) or {})
+    label = run.pop("label", "switched branch")
     out = {}
     for sign, path in zip(signs, tuple(paths) + (None,) * (len(signs) - len(paths))):
         direction = (sign * phi_unit[0], 0.0)
@@ -98,9 +100,9 @@ def switch_at(problem, critical: CriticalPoint, settings: Settings, paths: tuple
                 if ds < settings.ds_min:
                     raise
         first = unit_vector(problem, settings, corr.x - critical.x, corr.p - critical.p)
-        branch = Branch(path, parameter=parameter, parameters=parameters)
+        branch = Branch.open(path, parameter=parameter, parameters={**parameters, "sign": sign})  # resumes
         out[sign] = pseudo_arclength(problem, corr.x, corr.p, settings, branch=branch,
-                                     initial_direction=first, **run)
+                                     initial_direction=first, label=f"{label} {'+' if sign > 0 else '-'}phi", **run)
     return out
 
 

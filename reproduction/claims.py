@@ -10,6 +10,7 @@ rather than skipping it.  The same registry feeds `tests/test_claims.py` and the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 from typing import Callable
 
 from scipy.optimize import brentq
@@ -486,16 +487,22 @@ def markdown_table(rows: list[dict]) -> str:
                                                 "tolerance", "status", "reason")) + " |\n" for r in rows)
 
 
-# --- Section 5.3, Figs. 9-13: post-buckling by finite elements (coarse mesh, delta A = +-1e-5) ---------------
-def _postbuckling_branches(te: float, side: str):
-    """(critical, plus, minus): the impedance threshold and the two imperfect FE branches, cut at A = 0.12."""
+# --- Section 5.3, Figs. 9-13: post-buckling by finite elements (delta A = +-1e-5) ---------------------------
+# Each statement is a function of the mesh: the registry runs the coarse mesh (make test-slow), the benchmark
+# benchmarks/bench_postbuckling.py the paper's.
+KOITER_DELTAS = (3e-6, 5e-6, 1e-5, 2e-5, 4e-5)  # -delta A side of t^e = 0.9, where the path turns
+
+
+def _postbuckling_branches(te: float, side: str, mesh: str):
+    """(critical, vector, plus, minus): the impedance threshold, the FE critical mode and the two imperfect FE
+    branches, cut at A = 0.12."""
     from reproduction.fem import postbuckling as pb
 
-    case = pb.Case(te=te, side=side, A_max=0.12)
+    case = pb.Case(te=te, side=side, A_max=0.12, mesh=mesh)
     critical = pb.critical_mode(case)
     vector = pb.critical_eigenvector(case, critical)
     runs = [pb.imperfect_run(case, d, critical=critical, mode=vector, quiet=True)[0] for d in (1e-5, -1e-5)]
-    return critical, runs[0], runs[1]
+    return critical, vector, runs[0], runs[1]
 
 
 def _curves_gap(plus, minus, grid):
@@ -506,38 +513,85 @@ def _curves_gap(plus, minus, grid):
     return np.abs(np.interp(grid, A_p, P_p) - np.interp(grid, A_m, P_m))
 
 
-@claim("fig9-odd-pitchfork", "Fig. 9 / Sec. 5.3",
-       "for t^e = 0.95 and 1 the buckling mode is m = 5, the diagram is symmetric under δA -> -δA and the "
-       "bifurcation is a subcritical pitchfork, in good agreement with the theoretical threshold",
-       "m = 5, symmetric, subcritical", "branches equal to 5e-4 in P̄ for 0.01 <= A <= 0.1; departure within 1%",
-       slow=True)
-def _fig9_odd():
+def odd_pitchfork(mesh: str = "coarse") -> Outcome:
+    """t^e = 0.95 and 1: m = 5, P̄(A) the same for both signs of delta A, a limit point (subcritical), the
+    departure within 1% of the impedance threshold."""
     import numpy as np
     from reproduction.fem.postbuckling import departure
 
     rows, holds = [], True
     for te in (0.95, 1.0):
-        critical, plus, minus = _postbuckling_branches(te, "compression")
+        critical, _, plus, minus = _postbuckling_branches(te, "compression", mesh)
         gap = float(np.max(_curves_gap(plus, minus, np.linspace(0.01, 0.1, 10))))
         folds = all(r.branch.events("fold") for r in (plus, minus))
         off = max(abs(departure(r) / critical["P"] - 1) for r in (plus, minus))
         rows.append(f"t^e={te}: m={critical['m']}, |ΔP̄(A)| <= {gap:.1e}, limit point: {folds}, "
                     f"departure {100 * off:.2f}% from P̄_c={critical['P']:.5f}")
         holds &= critical["m"] == 5 and gap < 5e-4 and folds and off < 1e-2
-    return Outcome("; ".join(rows), holds)
+    return Outcome("; ".join(rows) + f" ({mesh} mesh)", holds)
 
 
-@claim("fig9-even-transcritical", "Fig. 9 / Sec. 5.3",
-       "for t^e = 0.9 the buckling mode is even, not symmetric under δA -> -δA, and the bifurcation is "
-       "transcritical", "even m, two different branches", "branches differ by > 0.01 in P̄ for 0.02 <= A <= 0.1",
-       slow=True)
-def _fig9_even():
+def even_transcritical(mesh: str = "coarse") -> Outcome:
+    """t^e = 0.9: even m, the two branches differ, and the threshold of the model without imperfection (Koiter's
+    law fitted to the limit points of the -delta A side, `fem.postbuckling.limit_point_study`) within 1% of the
+    impedance threshold.  The departures at the paper's delta A = 1e-5 are reported beside it: at a transcritical
+    point the limit point moves like delta A^(1/2), 1.1% at 1e-5 on the paper mesh."""
     import numpy as np
-    from reproduction.fem.postbuckling import departure
+    from reproduction.fem import postbuckling as pb
 
-    critical, plus, minus = _postbuckling_branches(0.9, "compression")
+    critical, vector, plus, minus = _postbuckling_branches(0.9, "compression", mesh)
     gap = float(np.min(_curves_gap(plus, minus, np.linspace(0.02, 0.1, 9))))
-    off = max(abs(departure(r) / critical["P"] - 1) for r in (plus, minus))
-    return Outcome(f"m={critical['m']}, min |ΔP̄(A)| = {gap:.3f}, departure {100 * off:.2f}% from "
-                   f"P̄_c={critical['P']:.5f} (coarse mesh)",
-                   critical["m"] % 2 == 0 and gap > 0.01 and off < 1e-2)
+    offsets = [pb.departure(r) / critical["P"] - 1 for r in (plus, minus)]
+    study = pb.limit_point_study(pb.Case(te=0.9, mesh=mesh), [-d for d in KOITER_DELTAS], "transcritical",
+                                 critical, vector)
+    fit = study["fit"]
+    off = fit.P_c / critical["P"] - 1
+    return Outcome(f"m={critical['m']}, min |ΔP̄(A)| = {gap:.3f}; Koiter fit of {len(KOITER_DELTAS)} limit points: "
+                   f"P̄_c = {fit.P_c:.5f} ({100 * off:+.2f}% from the impedance {critical['P']:.5f}), "
+                   f"intrinsic imperfection {fit.eps:.1e}, fit residual {fit.residual:.0e}; departures at δA = ±1e-5: "
+                   f"{100 * offsets[0]:+.2f}% / {100 * offsets[1]:+.2f}% ({mesh} mesh)",
+                   critical["m"] % 2 == 0 and gap > 0.01 and abs(off) < 1e-2 and fit.residual < 1e-4)
+
+
+def only_monolayer_necks(mesh: str = "coarse") -> Outcome:
+    """Extension: t^e = 1 bifurcates in m = 1 after its snap-through fold, within 1% of the impedance threshold,
+    the wall thinning monotonically along the branch; t^e = 0.95 stays radially symmetric up to lambda_i = 1.9."""
+    import numpy as np
+    from reproduction.fem import postbuckling as pb
+
+    critical, _, plus, _ = _postbuckling_branches(1.0, "extension", mesh)
+    off = pb.departure(plus) / critical["P"] - 1
+    after_fold = plus.branch.events("fold")[0].p > critical["P"]
+    A = plus.branch.column("A")
+    ratio = (plus.branch.column("thickness_min") / plus.branch.column("thickness_max"))[A > 1e-2]
+    thinning = bool(np.all(np.diff(ratio) < 0))
+    coated = pb.symmetric_path(pb.Case(te=0.95, side="extension", mesh=mesh, P_range=(0.0, 2.0)), 1.9)
+    return Outcome(f"t^e=1: m={critical['m']}, departure {100 * off:+.2f}% from P̄_c={critical['P']:.5f}, after the "
+                   f"snap-through fold: {after_fold}, thickness ratio {ratio[0]:.2f} -> {ratio[-1]:.2f} "
+                   f"(monotone: {thinning}); t^e=0.95: {coated['bifurcations']} bifurcations, A <= "
+                   f"{coated['A_max']:.1e} up to λ̄_i = {coated['lambda_max']:.2f} ({mesh} mesh)",
+                   critical["m"] == 1 and abs(off) < 1e-2 and after_fold and thinning and ratio[-1] < 0.85
+                   and coated["bifurcations"] == 0 and coated["A_max"] < 1e-3)
+
+
+# (key, figure, statement, paper value, tolerance, statement as a function of the mesh); registered on the
+# coarse mesh, evaluated on the paper's by benchmarks/bench_postbuckling.py
+SECTION5 = (
+    ("fig9-odd-pitchfork", "Fig. 9 / Sec. 5.3",
+     "for t^e = 0.95 and 1 the buckling mode is m = 5, the diagram is symmetric under δA -> -δA and the "
+     "bifurcation is a subcritical pitchfork, in good agreement with the theoretical threshold",
+     "m = 5, symmetric, subcritical", "branches equal to 5e-4 in P̄ for 0.01 <= A <= 0.1; departure within 1%",
+     odd_pitchfork),
+    ("fig9-even-transcritical", "Fig. 9 / Sec. 5.3",
+     "for t^e = 0.9 the buckling mode is even, not symmetric under δA -> -δA, and the bifurcation is "
+     "transcritical, in good agreement with the theoretical threshold", "even m, two different branches",
+     "branches differ by > 0.01 in P̄ for 0.02 <= A <= 0.1; zero-imperfection threshold within 1%",
+     even_transcritical),
+    ("fig12-only-monolayer-necks", "Figs. 12-13 / Sec. 5.3",
+     "in extension only the DE balloon (t^e = 1) undergoes necking, a bifurcation beyond the snap-through "
+     "threshold, with a progressive thinning of the dielectric elastomer", "t^e = 1 necks, t^e = 0.95 does not",
+     "departure within 1%; thinning monotone; t^e = 0.95: no bifurcation, A < 1e-3 up to λ̄_i = 1.9",
+     only_monolayer_necks),
+)
+for _key, _figure, _statement, _paper, _tolerance, _on_mesh in SECTION5:
+    claim(_key, _figure, _statement, _paper, _tolerance, slow=True)(partial(_on_mesh, "coarse"))

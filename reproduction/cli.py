@@ -9,14 +9,16 @@ Flags use the paper's dimensionless quantities (P̄, V̄, t^d, t^e, mu^e/mu^d).
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import math
 import os
 import sys
+from pathlib import Path
 from typing import Callable
 
 from reproduction.errors import ConvergenceError, InputError
-from reproduction.scene import Geometry, Material
+from reproduction.scene import MESHES, FemSettings, Geometry, Loading, Material, Scene
 
 COMMANDS: dict[str, tuple[str, Callable, Callable]] = {}
 
@@ -101,6 +103,17 @@ def _snap(args):
     return {"control": control, "limit_points": [p.to_dict() for p in points]}
 
 
+def _needs_fem(command: str, err: ImportError) -> InputError:
+    return InputError(f"{command} needs Debian's python3-dolfinx, petsc4py, slepc4py and gmsh: {err}")
+
+
+def _answer_from_rank_0() -> None:
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.rank != 0:  # under mpirun one answer, from rank 0
+        sys.stdout = open(os.devnull, "w")
+
+
 def _detect_arguments(p):
     balloon_arguments(p)
     g = p.add_mutually_exclusive_group(required=True)
@@ -108,7 +121,7 @@ def _detect_arguments(p):
     g.add_argument("--P", type=float, help="fixed pressure P̄ (the voltage V̄ varies)")
     p.add_argument("--side", choices=("compression", "extension"), default="compression",
                    help="direction along the branch: lambda_i decreasing (compression) or increasing")
-    p.add_argument("--mesh", choices=("coarse", "default", "paper"), default="coarse", help="mesh density")
+    p.add_argument("--mesh", choices=MESHES, default="coarse", help="mesh density")
     p.add_argument("--K", type=float, default=1e3, help="bulk modulus ratio K/mu (default 1e3)")
     p.add_argument("--xdmf", help="write the critical state and mode to this .xdmf file")
     p.add_argument("--points", action="store_true", help="include the branch points in the answer")
@@ -119,11 +132,8 @@ def _detect(args):
     try:
         from reproduction.fem.detect import detect_bifurcations
     except ImportError as err:
-        raise InputError(f"detect needs Debian's python3-dolfinx, petsc4py, slepc4py and gmsh: {err}") from None
-    from mpi4py import MPI
-
-    if MPI.COMM_WORLD.rank != 0:  # under mpirun one answer, from rank 0
-        sys.stdout = open(os.devnull, "w")
+        raise _needs_fem("detect", err) from None
+    _answer_from_rank_0()
     geometry, material = balloon_from_args(args)
     out = detect_bifurcations(geometry, material, V=args.V, P=args.P, side=args.side, mesh=args.mesh,
                               kappa=args.K, xdmf=args.xdmf)
@@ -230,6 +240,116 @@ def _marginal(args):
             rows.append({args.sweep: float(v), "m": None, "lambda_i": None, "P": None, "V": None})
     return {"sweep": args.sweep, "control": paths[0].control, "fixed": paths[0].fixed, "side": paths[0].side,
             "electrical": args.electrical, "modes": [min(args.modes), max(args.modes)], "thresholds": rows}
+
+
+def _postbuckling_arguments(p):
+    # no defaults here: what is not given comes from reproduction.fem.postbuckling.Case (the paper's scene)
+    p.add_argument("--te", type=float, required=True, help="t^e = R_m/R_o (the paper: 0.9, 0.95, 1)")
+    p.add_argument("--side", default="compression", help="compression (P̄ < 0, default) or extension (P̄ > 0)")
+    p.add_argument("--out", required=True, help="folder of the branches (CSV + states; a rerun resumes them)")
+    p.add_argument("--td", type=float, help="t^d = R_i/R_m (default 0.9, the paper's)")
+    p.add_argument("--mu-ratio", type=float, help="mu^e/mu^d (default 10, the paper's)")
+    p.add_argument("--V", type=float, help="voltage V̄ (default 0.3, the paper's)")
+    p.add_argument("--mesh", help=f"mesh density: {', '.join(MESHES)} (default coarse)")
+    p.add_argument("--kappa", type=float, help="bulk modulus ratio K/mu (default 1e3)")
+    p.add_argument("--A-max", type=float, help="stop when the amplitude A exceeds this (default 0.3)")
+    p.add_argument("--P-min", type=float, help="lower end of the P̄ range (default -1.2)")
+    p.add_argument("--P-max", type=float, help="upper end of the P̄ range (default 0.2)")
+    p.add_argument("--delta-A", type=float,
+                   help="imperfection: the mesh moved by delta A R_o times the critical mode (default 1e-5)")
+    p.add_argument("--both-signs", action="store_true", help="follow +delta A and -delta A")
+    p.add_argument("--switch", action="store_true",
+                   help="beyond the paper: perfect mesh, switch along +-the null vector (odd modes only)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+
+
+def _postbuckling_case(args, pb):
+    """The Case of the flags, validated: the side by Case, the balloon, voltage and mesh by the scene classes,
+    the P̄ range by the continuation settings; the amplitudes here."""
+    from dataclasses import replace
+
+    given = {"td": args.td, "mu_ratio": args.mu_ratio, "V": args.V, "mesh": args.mesh, "kappa": args.kappa,
+             "A_max": args.A_max}
+    case = pb.Case(te=args.te, side=args.side, **{k: v for k, v in given.items() if v is not None})
+    lo, hi = case.P_range
+    case = replace(case, P_range=(lo if args.P_min is None else args.P_min, hi if args.P_max is None else args.P_max))
+    Scene(case.geometry, case.material, Loading(control="P", V=case.V), asks=("fem",),
+          fem=FemSettings(mesh=case.mesh, K=case.kappa))
+    try:
+        pb.default_settings(case)
+    except InputError as err:
+        raise InputError(f"--P-min/--P-max: {err}") from None
+    lo, hi = case.P_range
+    if not (lo < 0.0 <= hi if case.side == "compression" else lo <= 0.0 < hi):
+        raise InputError(f"P̄ range [{lo}, {hi}]: the {case.side} path starts at P̄ = 0 and needs room to "
+                         f"{'decrease' if case.side == 'compression' else 'increase'} from there")
+    if not case.A_max > 0.0:
+        raise InputError(f"--A-max {case.A_max}: the amplitude at which to stop must be positive")
+    if args.switch and (args.delta_A is not None or args.both_signs):
+        raise InputError("--switch follows the perfect mesh: --delta-A and --both-signs do not apply to it")
+    if args.delta_A is not None and not 0.0 < abs(args.delta_A) < 0.01:
+        raise InputError(f"--delta-A {args.delta_A}: an imperfection needs 0 < |delta A| < 0.01 (R_o = 1)")
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        raise InputError(f"--out {args.out}: exists and is not a folder")
+    return case
+
+
+def _branch_summary(label: str, result, departure_P: float | None, P_c: float, **extra) -> dict:
+    import numpy as np
+
+    return {"branch": label, **extra, "status": result.status, "points": len(result.branch), "departure_P": departure_P,
+            "departure_offset": None if departure_P is None else departure_P / P_c - 1.0,
+            "max_abs_A": float(np.nanmax(result.branch.column("A"))),
+            "csv": None if result.branch.path is None else str(result.branch.csv_path),
+            "end": result.branch.parameters.get("end")}  # the tangent where a branch could not go further
+
+
+@command("postbuckling", "post-buckling branches by finite elements and continuation (Section 5)",
+         _postbuckling_arguments)
+def _postbuckling(args):
+    try:
+        from reproduction.fem import postbuckling as pb
+
+        case = _postbuckling_case(args, pb)
+        importlib.import_module("reproduction.fem.model")  # dolfinx, PETSc: fail here, with the reason
+    except ImportError as err:
+        raise _needs_fem("postbuckling", err) from None
+    _answer_from_rank_0()
+
+    critical = pb.critical_mode(case)
+    stem = Path(args.out) / (f"te{case.te:g}-td{case.td:g}-mu{case.mu_ratio:g}-V{case.V:g}-{case.side}-"
+                             f"{case.mesh}-K{case.kappa:g}")
+    summary = {**case.to_dict(), "method": "switch" if args.switch else "imperfect", "m": critical["m"],
+               "P_c": critical["P"], "lambda_i_c": critical["lambda_i"]}
+    if args.switch:
+        if critical["m"] % 2 == 0:
+            raise InputError(f"--switch: the critical mode m = {critical['m']} is even and the perfect mesh leaves "
+                             "the symmetric state before its eigenvalue crosses zero (docs/postbuckling.md); "
+                             "use the imperfect mesh (no --switch)")
+        fundamental, problem = pb.fundamental_run(case, path=f"{stem}-fundamental", quiet=args.quiet)
+        try:
+            out = pb.switch_run(case, fundamental, problem, paths=(f"{stem}-phi+", f"{stem}-phi-"), quiet=args.quiet)
+        except InputError as err:
+            raise InputError(f"--switch: {err} (it stopped: {fundamental.status}, at P̄ = "
+                             f"{fundamental.branch[-1].p:.6g})") from None
+        summary.update(crossing_m=out["m"], crossing_P=out["P_c"], fundamental_csv=str(fundamental.branch.csv_path))
+        # a switched branch leaves the fundamental one at the located crossing
+        branches = [_branch_summary(f"phi{sign:+d}", res, out["P_c"], critical["P"], sign=sign)
+                    for sign, res in out["branches"].items()]
+    else:
+        vector = pb.critical_eigenvector(case, critical, Path(f"{stem}-mode.npy"), quiet=args.quiet)
+        delta = pb.DELTA_A if args.delta_A is None else args.delta_A
+        branches = []
+        for d in (delta, -delta) if args.both_signs else (delta,):
+            result, problem = pb.imperfect_run(case, d, path=f"{stem}-dA{d:+g}", critical=critical, mode=vector,
+                                               quiet=args.quiet)
+            try:
+                departure, note = pb.departure(result), {}
+            except ConvergenceError as err:  # the path never bends onto a bifurcated branch
+                departure, note = None, {"note": str(err)}
+            branches.append(_branch_summary(f"dA{d:+g}", result, departure, critical["P"], delta_A=d, **note))
+    summary.update(dofs=problem.model.n_dofs, branches=branches)
+    return summary
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -14,6 +14,7 @@ import os
 import shutil
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -84,16 +85,43 @@ def test_odd_mode_pitchfork_is_symmetric_and_subcritical(modes, branches, te):
 
 
 def test_even_mode_bifurcation_is_transcritical(modes, branches):
-    case, critical, _ = modes(0.9, "compression")
+    case, critical, vector = modes(0.9, "compression")
     assert critical["m"] % 2 == 0
     plus, minus = branches(0.9, "compression", 1e-5), branches(0.9, "compression", -1e-5)
-    for result in (plus, minus):
-        assert departure(result) == pytest.approx(critical["P"], rel=1e-2)
     # the two branches differ: at the same amplitude the pressures differ by far more than the tolerance
     A_p, P_p = bifurcated(plus)
     A_m, P_m = bifurcated(minus)
     grid = np.linspace(0.02, 0.1, 9)
     assert np.min(np.abs(np.interp(grid, A_p, P_p) - np.interp(grid, A_m, P_m))) > 0.01
+    # +delta A bends onto the bifurcated branch within 1% of the threshold
+    assert departure(plus) == pytest.approx(critical["P"], rel=1e-2)
+    # -delta A turns at once, at an imperfect limit point that moves like delta A^(1/2) (Koiter): fitted to
+    # the limit points of five runs, the threshold of the model without imperfection matches the impedance one
+    study = pb.limit_point_study(case, [-d for d in (3e-6, 5e-6, 1e-5, 2e-5, 4e-5)], "transcritical", critical,
+                                 vector)
+    fit = study["fit"]
+    assert fit.residual < 1e-4
+    assert fit.P_c == pytest.approx(critical["P"], rel=5e-3)
+    # the limit points approach it as delta A falls; the perfect mesh's own imperfection in the mode (of the
+    # other sign) is smaller than the paper's delta A, which therefore chooses the branch
+    assert np.all(np.diff(np.abs(study["P_fold"])) < 0)
+    assert 0 < fit.eps < 1e-5
+
+
+def test_instability_report_finds_the_compressed_inner_face_of_the_fold(modes):
+    """The report of the tangent (what `run_branch` records where a branch stops): on the +delta A branch of
+    t^e = 0.9 the wall is most compressed on the inner face at the equator, the root of the protrusion, where the
+    paper mesh stops (docs/postbuckling.md); the unloaded balloon's lowest mode is a global one."""
+    case, critical, vector = modes(0.9, "compression")
+    result, problem = pb.imperfect_run(replace(case, A_max=0.08), 1e-5, critical=critical, mode=vector, quiet=True)
+    start = pb.instability_report(problem, result.branch.state(0), result.branch[0].p)
+    assert not start["localised"] and start["eigenvalue"] > 0 and start["n_unstable"] == 0
+    assert start["min_stretch"] > 0.98  # nearly unstrained at P̄ = 0
+    end = pb.instability_report(problem, result.branch.state(-1), result.branch[-1].p)
+    assert end["n_unstable"] >= 1 and end["eigenvalue"] < 0  # beyond the limit point
+    assert end["min_stretch_R"] == pytest.approx(case.geometry.R_i, abs=0.01)  # on the inner face ...
+    assert end["min_stretch_theta_deg"] == pytest.approx(90.0, abs=3.0)  # ... at the equator
+    assert end["min_stretch"] < 0.8
 
 
 def test_extension_necking_of_the_de_monolayer(modes, branches):
@@ -114,15 +142,10 @@ def test_extension_necking_of_the_de_monolayer(modes, branches):
 def test_coated_balloon_does_not_neck():
     """In extension only t^e = 1 necks: t^e = 0.95 passes its snap-through fold with no bifurcation up to the
     stretch at which the monolayer necks (lambda_i = 1.67), the coating stiffening every mode."""
-    case = pb.Case(te=0.95, side="extension", P_range=(0.0, 2.0))
-    problem = pb.build_problem(case)
-    x0 = pb.ramp_voltage(problem, case.V)
-    result = continuation.pseudo_arclength(problem, x0, 0.0, pb.default_settings(case),
-                                           stop=lambda pt: pt.data["lambda_bar"] > 1.9, quiet=True)
-    assert result.status == "stopped"
-    kinds = [pt.data["event"] for pt in result.branch.events()]
-    assert "bifurcation" not in kinds
-    assert result.branch.column("A").max() < 1e-3  # still radially symmetric
+    path = pb.symmetric_path(pb.Case(te=0.95, side="extension", P_range=(0.0, 2.0)), lambda_max=1.9)
+    assert path["bifurcations"] == 0
+    assert path["A_max"] < 1e-3  # still radially symmetric
+    assert path["result"].branch.events("fold")  # it passed the snap-through fold
 
 
 def test_large_steps_jump_over_the_turning_point_unless_safeguarded(modes):

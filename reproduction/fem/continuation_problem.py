@@ -202,9 +202,11 @@ class BalloonProblem:
         return self.spectrum(x, p).values[: self.track]
 
     def null_vector(self, x, p) -> np.ndarray:
-        """The eigenvector of the eigenvalue nearest zero, as x (the pin's dof set to 0)."""
+        """The eigenvector of the eigenvalue nearest zero, as x (the pin's dof set to 0), signed so that its
+        dominant Legendre coefficient is positive (SLEPc's sign is arbitrary: +-phi name the same branch on
+        every run)."""
         pair = min(self.spectrum(x, p).pairs, key=lambda q: abs(q.value))
-        vec = np.array(pair.vector[: self.n_owned], copy=True)
+        vec = np.array(pair.vector[: self.n_owned], copy=True) * (1.0 if pair.legendre[pair.mode] >= 0 else -1.0)
         # SLEPc works without the pin; the continuation's states have the pinned u_2 fixed: shift u_2 so that
         # the pinned dof is zero (a translation, a null vector of R's tangent).
         return self._pinned(vec)

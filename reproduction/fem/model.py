@@ -158,6 +158,7 @@ class BalloonModel:
             "rho_u2": compat.form(rho * u[1] * dx),
             "rho": compat.form(rho * dx),
         }
+        self._stretch_expressions = None  # compiled on first use (post-processing only)
         self._build_bcs()
         self._u2_dofs = np.asarray(self.U.sub(1).collapse()[1])
         # The surface tables keep the nodes' nominal (perfect-sphere) coordinates, which identify them by radius
@@ -312,6 +313,28 @@ class BalloonModel:
         lo = self.comm.allreduce(m.min() if m.size else np.inf, op=MPI.MIN)
         hi = self.comm.allreduce(m.max() if m.size else -np.inf, op=MPI.MAX)
         return (hi - lo) / self.geometry.R_o
+
+    def cell_stretches(self) -> dict:
+        """Per cell (owned, at its midpoint) of the current state: the reference midpoint X (n, 2), the smallest
+        and largest principal stretch in the meridian plane (square roots of the eigenvalues of C_2D) and the
+        hoop stretch x_1/X_1.  Where the wall is most compressed is where a surface instability starts."""
+        if self._stretch_expressions is None:
+            space = compat.function_space(self.msh, compat.scalar_element(self.msh, 0, "DG"))
+            C2 = self._F2.T * self._F2
+            half_trace, det = ufl.tr(C2) / 2, ufl.det(C2)
+            root = ufl.sqrt(ufl.max_value(half_trace**2 - det, 0.0))
+            X = ufl.SpatialCoordinate(self.msh)
+            exprs = [ufl.sqrt(half_trace - root), ufl.sqrt(half_trace + root), self._hoop, X[0], X[1]]
+            self._stretch_expressions = (space, [compat.expression(e, space) for e in exprs])
+        space, exprs = self._stretch_expressions
+        n = space.dofmap.index_map.size_local  # owned cells (DG0: one dof each, owned first)
+        values = []
+        for e in exprs:
+            f = fem.Function(space)
+            f.interpolate(e)
+            values.append(f.x.array[:n].copy())
+        low, high, hoop, X1, X2 = values
+        return {"X": np.column_stack([X1, X2]), "in_plane_min": low, "in_plane_max": high, "hoop": hoop}
 
     # --- state as plain data (a branch stores these) -----------------------------------------------------
     def get_state(self) -> np.ndarray:

@@ -266,9 +266,20 @@ def run_branch(problem, x0, case: Case, settings: continuation.Settings, path=No
     result = continuation.pseudo_arclength(problem, x0, 0.0, settings, branch=branch, stop=_stop(case),
                                            label=label, watch="A", quiet=quiet, **kw)
     _signed(result.branch, sign)
+    result.branch.parameters.pop("end", None)  # of an earlier run of a resumed branch
+    if result.status.startswith("step too small") and size == 1 and problem.track:
+        # the path cannot be followed further: record what the tangent looks like there (docs/postbuckling.md)
+        result.branch.parameters["end"] = instability_report(problem, result.branch.state(-1), result.branch[-1].p)
     if path is not None:
         result.branch.save_table()
     return result
+
+
+def mode_key(case: Case) -> str:
+    """A file name for the critical mode of a case: everything the mode depends on (not the stop criteria)."""
+    key = f"te{case.te:g}-{case.side}-{case.mesh}"
+    other = {"td": TD, "mu_ratio": MU_RATIO, "V": VOLTAGE, "kappa": 1e3}
+    return key + "".join(f"-{k}{getattr(case, k):g}" for k, v in other.items() if getattr(case, k) != v)
 
 
 def imperfect_run(case: Case, delta: float, path=None, settings=None, critical: dict | None = None,
@@ -280,7 +291,7 @@ def imperfect_run(case: Case, delta: float, path=None, settings=None, critical: 
     (P_m(cos Theta) e_R), or an array of model values."""
     critical = critical or critical_mode(case)
     if isinstance(mode, str) and mode == "eigenvector":
-        cache = None if path is None else Path(str(path)).with_name(f"mode-te{case.te:g}-{case.side}-{case.mesh}.npy")
+        cache = None if path is None else Path(str(path)).with_name(f"mode-{mode_key(case)}.npy")
         mode = critical_eigenvector(case, critical, cache)
     shape = {"legendre": critical["m"], "impedance": critical}.get(mode, mode) if isinstance(mode, str) else mode
     problem = build_problem(case, (shape, delta))
@@ -315,6 +326,22 @@ def fundamental_run(case: Case, path=None, settings=None, quiet=False, max_bifur
     return result, problem
 
 
+def symmetric_path(case: Case, lambda_max: float, quiet: bool = True) -> dict:
+    """The perfect mesh followed in P̄ (through the snap-through fold) until lambda_bar > lambda_max:
+    {"result", "bifurcations" (eigenvalue crossings that are not folds), "A_max", "lambda_max"}.  A path that
+    stays radially symmetric has no bifurcation and A at the level of the mesh's own imperfection."""
+    problem = build_problem(case)
+    x0 = ramp_voltage(problem, case.V)
+    result = continuation.pseudo_arclength(problem, x0, 0.0, default_settings(case),
+                                           stop=lambda pt: pt.data["lambda_bar"] > lambda_max, quiet=quiet)
+    if result.status != "stopped":
+        raise ConvergenceError(f"t^e = {case.te}: the symmetric path stopped before lambda_i = {lambda_max} "
+                               f"({result.status})")
+    return {"result": result, "bifurcations": len(result.branch.events("bifurcation")),
+            "A_max": float(np.nanmax(result.branch.column("A"))),
+            "lambda_max": float(result.branch[-1].data["lambda_bar"])}
+
+
 def switch_run(case: Case, fundamental, problem, paths=(None, None), settings=None, quiet=False):
     """Beyond the paper: locate the bifurcation flagged on the fundamental branch, then follow +-phi."""
     events = fundamental.branch.events("bifurcation")
@@ -327,6 +354,7 @@ def switch_run(case: Case, fundamental, problem, paths=(None, None), settings=No
     pair = min(spectrum.pairs, key=lambda q: abs(q.value))
     results = branch_switching.switch_at(problem, critical, replace(settings, direction=1), paths=paths,
                                          stop=_stop(case), quiet=quiet, watch="A", parameter="P",
+                                         label=f"t^e={case.te} {case.side} switched",
                                          parameters={"case": case.to_dict(), "switch": {"m": pair.mode}})
     for sign, res in results.items():
         _signed(res.branch, sign)
@@ -363,6 +391,70 @@ def bifurcated(result):
     keep = A > BIFURCATED_AMPLITUDE
     order = np.argsort(A[keep])
     return A[keep][order], P[keep][order]
+
+
+# --- Koiter's law on the model: the zero-imperfection threshold -----------------------------------------------
+LIMIT_POINT_A_MAX = 0.02  # the imperfect limit points lie at A < 0.01 for delta A <= 1e-4
+
+
+def limit_point_study(case: Case, deltas, kind: str = "transcritical", critical: dict | None = None,
+                      vector: np.ndarray | None = None, folder=None, quiet: bool = True) -> dict:
+    """The limit point of the imperfect path for each imperfection amplitude in `deltas` (all of the sign on
+    which the path turns), and Koiter's law fitted to them (`reproduction.imperfection.fit_limit_points`):
+    {"delta", "P_fold", "fit", "critical"}.  fit.P_c is the threshold of the discrete model without
+    imperfection, fit.eps the imperfection the perfect mesh already has in the critical mode."""
+    from reproduction.imperfection import fit_limit_points
+
+    critical = critical or critical_mode(case)
+    if vector is None:
+        vector = critical_eigenvector(case, critical)
+    short = replace(case, A_max=LIMIT_POINT_A_MAX)
+    folds = []
+    for delta in deltas:
+        path = None if folder is None else Path(folder) / f"te{case.te:g}-{case.side}-{case.mesh}-dA{delta:+.1e}"
+        result, _ = imperfect_run(short, delta, path=path, critical=critical, mode=vector, quiet=quiet)
+        turns = result.branch.events("fold")
+        if not turns:
+            raise ConvergenceError(f"t^e = {case.te}, delta A = {delta:g}: the path did not turn before "
+                                   f"A = {short.A_max} ({result.status}); is this the side of the limit point?")
+        folds.append(turns[0].p)
+    return {"delta": list(deltas), "P_fold": folds, "fit": fit_limit_points(deltas, folds, kind),
+            "critical": critical}
+
+
+# --- why a branch stops -------------------------------------------------------------------------------------
+LOCALISED = 0.1  # a mode is localised when fewer than this share of its surface's nodes carry a quarter of its peak
+
+
+def instability_report(problem, x: np.ndarray, p: float) -> dict:
+    """What the tangent looks like at (x, p), e.g. where a branch stopped: the lowest eigenvalue, the surface on
+    which its eigenvector peaks ("inner" or "outer"), the polar angle of the peak (degrees from the north pole),
+    the share of that surface's nodes carrying more than a quarter of the peak (a few nodes: a mode on the
+    element scale, i.e. a surface instability that only the mesh resolves, such as the creasing of a strongly
+    compressed face), and the smallest in-plane principal stretch of the wall with where it is (serial)."""
+    from reproduction.fem.mesh import INNER, OUTER
+
+    model = problem.model
+    if model.comm.size != 1:
+        raise InputError("instability_report runs on one process")
+    spectrum = problem.spectrum(x, p)
+    lowest = spectrum.pairs[0]
+    peaks = {}
+    for name, tag in (("inner", INNER), ("outer", OUTER)):
+        coords, d1, d2 = model.surface_dofs(tag)
+        size = np.hypot(lowest.vector[d1], lowest.vector[d2])
+        peaks[name] = (size.max(), coords[int(np.argmax(size))], float(np.mean(size > 0.25 * size.max())))
+    surface = max(peaks, key=lambda k: peaks[k][0])
+    _, where, share = peaks[surface]
+    problem.load(x, p)
+    cells = model.cell_stretches()
+    k = int(np.argmin(cells["in_plane_min"]))
+    X = cells["X"][k]
+    return {"eigenvalue": lowest.value, "n_unstable": spectrum.n_unstable, "surface": surface,
+            "theta_deg": float(np.degrees(np.arctan2(where[0], where[1]))), "share": share,
+            "localised": share < LOCALISED, "min_stretch": float(cells["in_plane_min"][k]),
+            "min_stretch_R": float(np.hypot(*X)), "min_stretch_theta_deg": float(np.degrees(np.arctan2(*X))),
+            "hoop_there": float(cells["hoop"][k])}
 
 
 def deformed_section(problem, x: np.ndarray) -> dict:
