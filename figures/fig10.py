@@ -1,7 +1,8 @@
 """Fig. 10: deformed sections of the bilayer t^d = 0.9, t^e = 0.9, mu^e/mu^d = 10, V̄ = 0.3 on both branches.
 
 Left of each section |u|/R_o, right the layers (orange: DE, blue: elastomer); right panel: the points on the
-bifurcation diagram.  One branch grows an equatorial protrusion, the other collapses the poles (Section 5.3).
+bifurcation diagram.  One branch grows an equatorial protrusion, the other collapses the poles until they touch
+(Section 5.3; that branch is followed to a pole gap of 0.02 R_o, where the model, which has no contact, stops).
 Uses the branches of Fig. 9 (computed here if missing: about 1 min with the coarse mesh).
 """
 
@@ -19,7 +20,7 @@ from figures.output import save_figure, write_table
 
 NAME = "fig10"
 TE = 0.9
-AMPLITUDES = (0.05, 0.15, 0.28)
+AMPLITUDES = (0.05, 0.15, 0.28, 0.8)  # the last only on the -delta A branch, where the poles touch
 
 
 def sections_figure(name, te, side, deltas, amplitudes, argv, thickness=False):

@@ -32,13 +32,19 @@ def branch_path(case: pb.Case, delta: float):
     return OUT / "branches" / f"te{case.te:g}-{case.side}-{case.mesh}-dA{delta:+.0e}"
 
 
+# How far a branch is followed: |A| <= Case.A_max (0.3), except the -delta A branch of t^e = 0.9, followed until
+# its poles touch (Section 5.3: "the two poles collapse until we reach the self-contacting configuration")
+REACH = {(0.9, "compression", -1): 1.0}
+
+
 def imperfect_branches(te: float, side: str, mesh: str, deltas=(pb.DELTA_A, -pb.DELTA_A)):
     """{delta A: (Result, problem)} for one case, computed or read from figures/out/branches/."""
     case = pb.Case(te=te, side=side, mesh=mesh)
     critical = pb.critical_mode(case)
     out = {}
     for delta in deltas:
-        result, problem = pb.imperfect_run(case, delta, path=branch_path(case, delta), critical=critical)
+        reach = pb.Case(te=te, side=side, mesh=mesh, A_max=REACH.get((te, side, int(np.sign(delta))), case.A_max))
+        result, problem = pb.imperfect_run(reach, delta, path=branch_path(case, delta), critical=critical)
         out[delta] = (result, problem)
     return case, critical, out
 

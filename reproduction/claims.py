@@ -553,6 +553,18 @@ def even_transcritical(mesh: str = "coarse") -> Outcome:
                    critical["m"] % 2 == 0 and gap > 0.01 and abs(off) < 1e-2 and fit.residual < 1e-4)
 
 
+def even_mode_shapes(mesh: str = "coarse") -> Outcome:
+    """t^e = 0.9: the +delta A branch bulges most at the equator, the -delta A branch closes the poles."""
+    from reproduction.fem import postbuckling as pb
+
+    case = pb.Case(te=0.9, mesh=mesh)
+    shapes = pb.even_mode_shapes(case)
+    return Outcome(f"+δA: outer surface furthest from the centre at Θ = {shapes['bulge_theta_deg']:.1f}° "
+                   f"(A = {shapes['A_plus']:.2f}); -δA: inner poles {shapes['pole_gap']:.3f} R_o apart at "
+                   f"A = {shapes['A_minus']:.2f}, P̄ = {shapes['P_minus']:.3f} ({mesh} mesh)",
+                   abs(shapes["bulge_theta_deg"] - 90.0) < 3.0 and shapes["pole_gap"] < case.pole_gap_min)
+
+
 def only_monolayer_necks(mesh: str = "coarse") -> Outcome:
     """Extension: t^e = 1 bifurcates in m = 1 after its snap-through fold, within 1% of the impedance threshold,
     the wall thinning monotonically along the branch; t^e = 0.95 stays radially symmetric up to lambda_i = 1.9."""
@@ -587,6 +599,11 @@ SECTION5 = (
      "transcritical, in good agreement with the theoretical threshold", "even m, two different branches",
      "branches differ by > 0.01 in P̄ for 0.02 <= A <= 0.1; zero-imperfection threshold within 1%",
      even_transcritical),
+    ("fig10-protrusion-and-pole-contact", "Fig. 10 / Sec. 5.3",
+     "for t^e = 0.9 one branch forms a protrusion along the equatorial line, on the other the two poles collapse "
+     "until the shell reaches a self-contacting configuration", "equatorial protrusion; poles in contact",
+     "largest outer radius within 3° of the equator; inner poles closer than 0.02 R_o (no contact in the model)",
+     even_mode_shapes),
     ("fig12-only-monolayer-necks", "Figs. 12-13 / Sec. 5.3",
      "in extension only the DE balloon (t^e = 1) undergoes necking, a bifurcation beyond the snap-through "
      "threshold, with a progressive thinning of the dielectric elastomer", "t^e = 1 necks, t^e = 0.95 does not",

@@ -49,6 +49,7 @@ arclength metric) with ||F|| <= 1e3 atol (the residual's rounding floor on fine 
 
 from __future__ import annotations
 
+import io
 import math
 import time
 from dataclasses import asdict, dataclass, field
@@ -318,106 +319,108 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
     branch = branch if branch is not None else Branch()
     start = time.perf_counter()
     result = Result(branch, "running")
-    stream = open("/dev/null", "w") if quiet else None  # noqa: SIM115 (closed below)
+    stream = io.StringIO() if quiet else None  # a quiet run's progress lines go nowhere
     hold = False  # no growth while a zero eigenvalue is being bracketed
     refused = 0  # consecutive refusals: after two, predict along the tangent (a poor secant at a corner)
-    try:
-        if len(branch) == 0:
-            corr = newton(problem, x0, p0, s)
-            orient = initial_direction or (np.zeros_like(np.asarray(x0, dtype=float)), float(s.direction))
-            tangent = tangent_at(problem, corr.x, corr.p, orient, s)
-            if initial_direction is None and tangent[1] * s.direction < 0:
-                tangent = (-tangent[0], -tangent[1])
-            data, _ = _measure(problem, corr.x, corr.p)
-            data.update(step=0, ds=s.ds, newton=corr.iterations, tangent_p=tangent[1], angle=0.0, event="")
-            _record(branch, corr.x, corr.p, data)
-            ds = s.ds
+    if len(branch) == 0:
+        corr = newton(problem, x0, p0, s)
+        orient = initial_direction or (np.zeros_like(np.asarray(x0, dtype=float)), float(s.direction))
+        tangent = tangent_at(problem, corr.x, corr.p, orient, s)
+        if initial_direction is None and tangent[1] * s.direction < 0:
+            tangent = (-tangent[0], -tangent[1])
+        data, _ = _measure(problem, corr.x, corr.p)
+        data.update(step=0, ds=s.ds, newton=corr.iterations, tangent_p=tangent[1], angle=0.0, event="")
+        _record(branch, corr.x, corr.p, data)
+        ds = s.ds
+    else:
+        last = branch[-1]
+        ds = float(last.data.get("ds", s.ds))
+        x_last = branch.state(-1)
+        if len(branch) >= 2:
+            sec = unit_vector(problem, s, x_last - branch.state(-2), last.p - branch[-2].p)
         else:
+            sec = (np.zeros_like(x_last), float(s.direction))
+        tangent = tangent_at(problem, x_last, last.p, sec, s)
+    steps_done = int(branch[-1].data.get("step", len(branch) - 1))
+    with Progress(s.max_steps, label, stream=stream, done=steps_done) as progress:
+        while True:
             last = branch[-1]
-            ds = float(last.data.get("ds", s.ds))
+            if steps_done >= s.max_steps:
+                result.status = "max steps"
+                break
+            if not s.p_min <= last.p <= s.p_max:
+                result.status = "left parameter range"
+                break
+            if stop is not None and stop(last):
+                result.status = "stopped"
+                break
+            if ds < s.ds_min:
+                result.status = "step too small"
+                break
             x_last = branch.state(-1)
-            if len(branch) >= 2:
-                sec = unit_vector(problem, s, x_last - branch.state(-2), last.p - branch[-2].p)
+            if s.predictor == "secant" and len(branch) >= 2 and refused < 2:
+                direction = unit_vector(problem, s, x_last - branch.state(-2), last.p - branch[-2].p)
             else:
-                sec = (np.zeros_like(x_last), float(s.direction))
-            tangent = tangent_at(problem, x_last, last.p, sec, s)
-        steps_done = int(branch[-1].data.get("step", len(branch) - 1))
-        with Progress(s.max_steps, label, stream=stream, done=steps_done) as progress:
-            while True:
-                last = branch[-1]
-                if steps_done >= s.max_steps:
-                    result.status = "max steps"
-                    break
-                if not s.p_min <= last.p <= s.p_max:
-                    result.status = "left parameter range"
-                    break
-                if stop is not None and stop(last):
-                    result.status = "stopped"
-                    break
-                if ds < s.ds_min:
-                    result.status = "step too small"
-                    break
-                x_last = branch.state(-1)
-                if s.predictor == "secant" and len(branch) >= 2 and refused < 2:
-                    direction = unit_vector(problem, s, x_last - branch.state(-2), last.p - branch[-2].p)
+                direction = tangent
+            x_pred = x_last + ds * direction[0]
+            p_pred = last.p + ds * direction[1]
+            why, corr, crossed, eig = "", None, 0, None
+            try:
+                corr = bordered_newton(problem, x_pred, p_pred, direction, s)
+            except ConvergenceError as err:
+                why = f"corrector failed ({err})"
+            if corr is not None:
+                result.newton_iterations += corr.iterations
+                angle = _angle(problem, s, tangent, corr.tangent)  # curvature seen in one step
+                moved = _norm(problem, s, corr.x - x_pred, corr.p - p_pred)
+                geometric = s.safeguards and ds > s.unchecked_ds
+                if geometric and angle > s.max_angle:
+                    why = f"direction turned by {angle:.3f} rad > {s.max_angle}"
+                elif geometric and moved > s.max_corrector_ratio * ds:
+                    why = f"corrector moved {moved:.3g} > {s.max_corrector_ratio} ds"
                 else:
-                    direction = tangent
-                x_pred = x_last + ds * direction[0]
-                p_pred = last.p + ds * direction[1]
-                why, corr, crossed, eig = "", None, 0, None
-                try:
-                    corr = bordered_newton(problem, x_pred, p_pred, direction, s)
-                except ConvergenceError as err:
-                    why = f"corrector failed ({err})"
-                if corr is not None:
-                    result.newton_iterations += corr.iterations
-                    angle = _angle(problem, s, tangent, corr.tangent)  # curvature seen in one step
-                    moved = _norm(problem, s, corr.x - x_pred, corr.p - p_pred)
-                    geometric = s.safeguards and ds > s.unchecked_ds
-                    if geometric and angle > s.max_angle:
-                        why = f"direction turned by {angle:.3f} rad > {s.max_angle}"
-                    elif geometric and moved > s.max_corrector_ratio * ds:
-                        why = f"corrector moved {moved:.3g} > {s.max_corrector_ratio} ds"
-                    else:
-                        data, eig = _measure(problem, corr.x, corr.p)
-                        verdict, crossed = _eigen_verdict(_eigenvalues_of(last), eig, s)
-                        if s.safeguards and verdict == "jump":
-                            why = "eigenvalues jumped"
-                        elif s.safeguards and verdict == "crossing" and ds > s.locate_ds and ds / 2 >= s.ds_min:
-                            why = "bracketing a zero eigenvalue"
-                if why:
-                    result.rejected += 1
-                    refused += 1
-                    hold = hold or why.startswith("bracketing")
-                    ds /= 2
-                    if ds < s.ds_min:
-                        result.status = f"step too small: {why}"
-                        break
-                    continue
-                refused = 0
-                turned = corr.tangent[1] * tangent[1] < 0
-                event = ""
-                if crossed:
-                    event = "fold" if turned else "bifurcation"
-                elif turned and eig is None:
-                    event = "fold"
-                elif angle > s.max_angle:
-                    event = "sharp"  # accepted below unchecked_ds: a singular point of the path, flagged
-                steps_done += 1
-                data.update(step=steps_done, ds=ds, newton=corr.iterations, tangent_p=corr.tangent[1],
-                            angle=angle, event=event)
-                point = _record(branch, corr.x, corr.p, data)
-                if event:
-                    result.events.append(point)
-                tangent = corr.tangent
-                hold = hold and not crossed
-                if corr.iterations <= s.easy_iterations and angle < s.max_angle / 2 and not hold:
-                    ds = min(ds * s.growth, s.ds_max)
-                progress.step(_note(point, branch, watch))
-    finally:
-        if stream is not None:
-            stream.close()
+                    data, eig = _measure(problem, corr.x, corr.p)
+                    verdict, crossed = _eigen_verdict(_eigenvalues_of(last), eig, s)
+                    if s.safeguards and verdict == "jump":
+                        why = "eigenvalues jumped"
+                    elif s.safeguards and verdict == "crossing" and ds > s.locate_ds and ds / 2 >= s.ds_min:
+                        why = "bracketing a zero eigenvalue"
+            if why:
+                result.rejected += 1
+                refused += 1
+                hold = hold or why.startswith("bracketing")
+                ds /= 2
+                if ds < s.ds_min:
+                    result.status = f"step too small: {why}"
+                    break
+                continue
+            refused = 0
+            turned = corr.tangent[1] * tangent[1] < 0
+            event = ""
+            if crossed:
+                event = "fold" if turned else "bifurcation"
+            elif turned and eig is None:
+                event = "fold"
+            elif angle > s.max_angle:
+                event = "sharp"  # accepted below unchecked_ds: a singular point of the path, flagged
+            steps_done += 1
+            data.update(step=steps_done, ds=ds, newton=corr.iterations, tangent_p=corr.tangent[1],
+                        angle=angle, event=event)
+            _accept(result, branch, corr, data, progress, watch)
+            tangent = corr.tangent
+            hold = hold and not crossed
+            if corr.iterations <= s.easy_iterations and angle < s.max_angle / 2 and not hold:
+                ds = min(ds * s.growth, s.ds_max)
     return _finished(result, branch, start)
+
+
+def _accept(result: Result, branch: Branch, corr, data: dict, progress: Progress, watch) -> Point:
+    """Add a converged point to the branch (and to the result's events if it is one) and report the step."""
+    point = _record(branch, corr.x, corr.p, data)
+    if data.get("event"):
+        result.events.append(point)
+    progress.step(_note(point, branch, watch))
+    return point
 
 
 def _finished(result: Result, branch: Branch, start: float) -> Result:
@@ -440,59 +443,52 @@ def natural(problem, x0: np.ndarray, p0: float, p_end: float, settings: Settings
     result = Result(branch, "running")
     sign = 1.0 if p_end >= p0 else -1.0
     hold = False
-    stream = open("/dev/null", "w") if quiet else None  # noqa: SIM115
-    try:
-        if len(branch) == 0:
-            corr = newton(problem, x0, p0, s)
-            data, _ = _measure(problem, corr.x, corr.p)
-            data.update(step=0, ds=s.ds, newton=corr.iterations, event="")
-            _record(branch, corr.x, corr.p, data)
-        ds = float(branch[-1].data.get("ds", s.ds))
-        steps_done = int(branch[-1].data.get("step", len(branch) - 1))
-        with Progress(s.max_steps, label, stream=stream, done=steps_done) as progress:
-            while True:
-                last = branch[-1]
-                if sign * (last.p - p_end) >= -1e-14 * max(1.0, abs(p_end)):
-                    result.status = "reached end"
-                    break
-                if steps_done >= s.max_steps:
-                    result.status = "max steps"
-                    break
-                if ds < s.ds_min:
-                    result.status = "step too small"
-                    break
-                p_new = last.p + sign * ds
-                if sign * (p_end - p_new) <= 1e-12 * max(1.0, abs(p_end)):
-                    p_new = p_end
-                x_last = branch.state(-1)
-                guess = x_last
-                if len(branch) >= 2 and branch[-2].p != last.p:
-                    guess = x_last + (p_new - last.p) / (last.p - branch[-2].p) * (x_last - branch.state(-2))
-                try:
-                    corr = newton(problem, guess, p_new, s)
-                except ConvergenceError:
-                    result.rejected += 1
-                    ds /= 2
-                    continue
-                result.newton_iterations += corr.iterations
-                data, eig = _measure(problem, corr.x, corr.p)
-                verdict, crossed = _eigen_verdict(_eigenvalues_of(last), eig, s)
-                if s.safeguards and verdict == "crossing" and ds > s.locate_ds and ds / 2 >= s.ds_min:
-                    result.rejected += 1
-                    ds /= 2
-                    hold = True
-                    continue
-                hold = hold and not crossed
-                steps_done += 1
-                data.update(step=steps_done, ds=abs(p_new - last.p), newton=corr.iterations,
-                            event="bifurcation" if crossed else "")
-                point = _record(branch, corr.x, corr.p, data)
-                if crossed:
-                    result.events.append(point)
-                if corr.iterations <= s.easy_iterations and not hold:
-                    ds = min(ds * s.growth, s.ds_max)
-                progress.step(_note(point, branch, watch))
-    finally:
-        if stream is not None:
-            stream.close()
+    stream = io.StringIO() if quiet else None
+    if len(branch) == 0:
+        corr = newton(problem, x0, p0, s)
+        data, _ = _measure(problem, corr.x, corr.p)
+        data.update(step=0, ds=s.ds, newton=corr.iterations, event="")
+        _record(branch, corr.x, corr.p, data)
+    ds = float(branch[-1].data.get("ds", s.ds))
+    steps_done = int(branch[-1].data.get("step", len(branch) - 1))
+    with Progress(s.max_steps, label, stream=stream, done=steps_done) as progress:
+        while True:
+            last = branch[-1]
+            if sign * (last.p - p_end) >= -1e-14 * max(1.0, abs(p_end)):
+                result.status = "reached end"
+                break
+            if steps_done >= s.max_steps:
+                result.status = "max steps"
+                break
+            if ds < s.ds_min:
+                result.status = "step too small"
+                break
+            p_new = last.p + sign * ds
+            if sign * (p_end - p_new) <= 1e-12 * max(1.0, abs(p_end)):
+                p_new = p_end
+            x_last = branch.state(-1)
+            guess = x_last
+            if len(branch) >= 2 and branch[-2].p != last.p:
+                guess = x_last + (p_new - last.p) / (last.p - branch[-2].p) * (x_last - branch.state(-2))
+            try:
+                corr = newton(problem, guess, p_new, s)
+            except ConvergenceError:
+                result.rejected += 1
+                ds /= 2
+                continue
+            result.newton_iterations += corr.iterations
+            data, eig = _measure(problem, corr.x, corr.p)
+            verdict, crossed = _eigen_verdict(_eigenvalues_of(last), eig, s)
+            if s.safeguards and verdict == "crossing" and ds > s.locate_ds and ds / 2 >= s.ds_min:
+                result.rejected += 1
+                ds /= 2
+                hold = True
+                continue
+            hold = hold and not crossed
+            steps_done += 1
+            data.update(step=steps_done, ds=abs(p_new - last.p), newton=corr.iterations,
+                        event="bifurcation" if crossed else "")
+            _accept(result, branch, corr, data, progress, watch)
+            if corr.iterations <= s.easy_iterations and not hold:
+                ds = min(ds * s.growth, s.ds_max)
     return _finished(result, branch, start)

@@ -384,8 +384,11 @@ def displacements_backward(sweep: LayerSweep, Z0, U_end):
     return nodes, np.array(out[::-1])
 
 
-def mode_shape(states: WallStates, m: int, electrical: str = "grounded-interface") -> ModeShape:
-    """Reconstruct the mode of a single state (states.size == 1), normally taken at λ_i^c(m)."""
+def wall_mode(states: WallStates, m: int, electrical: str = "grounded-interface") -> tuple[dict, float]:
+    """The incremental solution of mode m through each layer of a single state (states.size == 1), normally at
+    λ_i^c(m): the interface vector is the null vector of Z^e - Z^d (without the translation for m = 1), carried
+    into each layer by `displacements_backward`.  Returns ({layer: (r ascending, U (n, k))}, interface
+    residual |(Z^e - Z^d) U(r_m)| / (|Z^e - Z^d| |U(r_m)|), small at a true root)."""
     if states.size != 1:
         raise InputError(f"mode_shape takes one state, got {states.size}")
     if m < 1:
@@ -399,18 +402,24 @@ def mode_shape(states: WallStates, m: int, electrical: str = "grounded-interface
     u_m = basis @ vt[-1]
     residual = float(np.linalg.norm(A @ u_m) / np.linalg.norm(A))
     de_idx, el_idx = index_sets(states, m, electrical)
-    pieces = []
+    layers = {}
     if states.has_de_layer:
         sweep = layer_sweep(states, M, "de", de_idx)
-        pieces.append(displacements_backward(sweep, stroh.inner_impedance(M, states.P, de_idx), u_m))
+        layers["de"] = displacements_backward(sweep, stroh.inner_impedance(M, states.P, de_idx), u_m)
     if states.has_elastic_layer:
         sweep = layer_sweep(states, M, "elastic", el_idx)
         k_e = len(el_idx) // 2
         u_e = u_m[[u_idx.index(i) for i in el_idx[:k_e]]]
         r, U = displacements_backward(sweep, np.zeros((1, k_e, k_e)), u_e)
-        pieces.append((r[::-1], U[::-1]))
-    r = np.concatenate([p[0] for p in pieces])
-    U = np.concatenate([p[1][:, :2] for p in pieces])
+        layers["elastic"] = (r[::-1], U[::-1])  # integrated from r_o inwards
+    return layers, residual
+
+
+def mode_shape(states: WallStates, m: int, electrical: str = "grounded-interface") -> ModeShape:
+    """The mode of `wall_mode` on the whole wall, normalised to max |U_r| = 1."""
+    layers, residual = wall_mode(states, m, electrical)
+    r = np.concatenate([layers[k][0] for k in ("de", "elastic") if k in layers])
+    U = np.concatenate([layers[k][1][:, :2] for k in ("de", "elastic") if k in layers])
     scale = U[np.argmax(np.abs(U[:, 0])), 0]
     return ModeShape(m, r, U[:, 0] / scale, U[:, 1] / scale, residual)
 

@@ -274,11 +274,15 @@ class Scene:
         return json.dumps(self.to_dict(), indent=2)
 
     @classmethod
-    def from_json(cls, text: str) -> "Scene":
+    def _parsed(cls, text: str, loads, error, language: str) -> "Scene":
         try:
-            return cls.from_dict(json.loads(text))
-        except json.JSONDecodeError as err:
-            raise InputError(f"scene is not valid JSON: {err}") from None
+            return cls.from_dict(loads(text))
+        except error as err:
+            raise InputError(f"scene is not valid {language}: {err}") from None
+
+    @classmethod
+    def from_json(cls, text: str) -> "Scene":
+        return cls._parsed(text, json.loads, json.JSONDecodeError, "JSON")
 
     def to_toml(self) -> str:
         def value(v: Any) -> str:
@@ -299,10 +303,7 @@ class Scene:
 
     @classmethod
     def from_toml(cls, text: str) -> "Scene":
-        try:
-            return cls.from_dict(tomllib.loads(text))
-        except tomllib.TOMLDecodeError as err:
-            raise InputError(f"scene is not valid TOML: {err}") from None
+        return cls._parsed(text, tomllib.loads, tomllib.TOMLDecodeError, "TOML")
 
     @classmethod
     def load(cls, path: str) -> "Scene":

@@ -63,27 +63,10 @@ def mode_shape(path: stability.LoadingPath, lambda_i: float, m: int,
                electrical: str = "grounded-interface") -> ModeShape:
     """The buckled shape of mode m >= 1 at the critical stretch lambda_i on `path`."""
     states = path.states(np.array([lambda_i]))
-    Ze, Zd, _, _, u_idx = impedance.interface_matrices(states, m, electrical)
-    A = (Ze - Zd)[0]
-    if m == 1:
-        basis = impedance.translation_complement(u_idx)
-        v = np.linalg.svd(basis.T @ A @ basis)[2][-1]
-        u = basis @ v
-    else:
-        u = np.linalg.svd(A)[2][-1]
-    de_idx, el_idx = impedance.index_sets(states, m, electrical)
-    M = np.full(1, float(stroh.legendre_factor(m)))
-    r, Ur, Ut = {}, {}, {}
-    if states.has_de_layer:
-        sweep = impedance.layer_sweep(states, M, "de", de_idx)
-        rr, U = impedance.displacements_backward(sweep, stroh.inner_impedance(M, states.P, de_idx), u)
-        r["de"], Ur["de"], Ut["de"] = rr, U[:, 0], U[:, 1]
-    if states.has_elastic_layer:
-        sweep = impedance.layer_sweep(states, M, "elastic", el_idx)
-        k = len(el_idx) // 2
-        rr, U = impedance.displacements_backward(sweep, np.zeros((1, k, k)), u[:k])
-        # the elastic layer is integrated from r_o inwards: store it ascending in r
-        r["elastic"], Ur["elastic"], Ut["elastic"] = rr[::-1], U[::-1, 0], U[::-1, 1]
+    layers, _ = impedance.wall_mode(states, int(m), electrical)
+    r = {k_: v[0] for k_, v in layers.items()}
+    Ur = {k_: v[1][:, 0] for k_, v in layers.items()}
+    Ut = {k_: v[1][:, 1] for k_, v in layers.items()}
     scale = max(np.max(np.hypot(Ur[k_], Ut[k_])) for k_ in Ur)
     sign = np.sign(Ur[next(iter(Ur))][0]) or 1.0
     norm = lambda d: {k_: v * sign / scale for k_, v in d.items()}

@@ -108,6 +108,16 @@ def test_even_mode_bifurcation_is_transcritical(modes, branches):
     assert 0 < fit.eps < 1e-5
 
 
+def test_even_mode_protrudes_at_the_equator_or_closes_the_poles(modes):
+    """Section 5.3 (Fig. 10): +delta A forms a protrusion along the equator; on -delta A the poles collapse until
+    they touch (followed to a gap of 0.02 R_o: the model has no contact), with the pressure still compressive."""
+    case, critical, vector = modes(0.9, "compression")
+    shapes = pb.even_mode_shapes(case, critical, vector)
+    assert shapes["bulge_theta_deg"] == pytest.approx(90.0, abs=3.0)
+    assert shapes["status"] == "stopped" and shapes["pole_gap"] < case.pole_gap_min
+    assert 0.5 < shapes["A_minus"] < 1.0 and shapes["P_minus"] < 0
+
+
 def test_instability_report_finds_the_compressed_inner_face_of_the_fold(modes):
     """The report of the tangent (what `run_branch` records where a branch stops): on the +delta A branch of
     t^e = 0.9 the wall is most compressed on the inner face at the equator, the root of the protrusion, where the

@@ -157,23 +157,26 @@ class BalloonProblem:
         self.load(x, p)  # back to the pinned state the continuation works with
         return out
 
-    def _wall_thickness(self) -> tuple[np.ndarray, np.ndarray]:
-        """|x| on the outer surface minus |x| on the inner surface, node by node along the polar angle (the
-        structured mesh has the same angles on both), for the model's current state; on every rank."""
+    def _surface_radii(self, tag) -> dict:
+        """{Theta: |x|} over the vertices of the outer (OUTER) or inner (INNER) surface for the model's current
+        state (the structured mesh has the same angles on both), on every rank."""
         model = self.model
+        coords, d1, d2 = model.surface_dofs(tag)
+        radius = model.geometry.R_o if tag == OUTER else model.geometry.R_i
         a = model.w.x.array
-        out = []
-        for (coords, d1, d2), radius in ((model.surface_dofs(OUTER), model.geometry.R_o),
-                                         (model.surface_dofs(INNER), model.geometry.R_i)):
-            R = np.hypot(coords[:, 0], coords[:, 1])
-            on = np.isclose(R, radius, rtol=0, atol=1e-9)  # vertices (P2 edge midpoints lie inside the arc)
-            theta = np.round(np.arctan2(coords[on, 0], coords[on, 1]), 7)
-            r = np.hypot(coords[on, 0] + a[d1[on]], coords[on, 1] + a[d2[on]])
-            theta = np.concatenate(model.comm.allgather(theta))
-            r = np.concatenate(model.comm.allgather(r))
-            out.append(dict(zip(theta.tolist(), r.tolist())))
-        common = sorted(set(out[0]) & set(out[1]))
-        return np.array(common), np.array([out[0][t] - out[1][t] for t in common])
+        R = np.hypot(coords[:, 0], coords[:, 1])
+        on = np.isclose(R, radius, rtol=0, atol=1e-9)  # vertices (P2 edge midpoints lie inside the arc)
+        theta = np.round(np.arctan2(coords[on, 0], coords[on, 1]), 7)
+        r = np.hypot(coords[on, 0] + a[d1[on]], coords[on, 1] + a[d2[on]])
+        theta = np.concatenate(model.comm.allgather(theta))
+        r = np.concatenate(model.comm.allgather(r))
+        return dict(zip(theta.tolist(), r.tolist()))
+
+    def _wall_thickness(self) -> tuple[np.ndarray, np.ndarray]:
+        """Outer minus inner |x|, vertex by vertex along the polar angle, for the model's current state."""
+        outer, inner = self._surface_radii(OUTER), self._surface_radii(INNER)
+        common = sorted(set(outer) & set(inner))
+        return np.array(common), np.array([outer[t] - inner[t] for t in common])
 
     def _pole_gap(self) -> float:
         """x_2(north inner pole) - x_2(south inner pole): the cavity's height on the axis (0 at self-contact)."""
@@ -186,10 +189,24 @@ class BalloonProblem:
         south = model.comm.allreduce(top.min() if top.size else np.inf, op=MPI.MIN)
         return float(north - south)
 
+    def _centred(self, x, measure):
+        """measure() of state x shifted so that int rho u_2 dX = 0 (the centre of the section at the origin)."""
+        self.load(x, self.p)
+        self.model.remove_translation()
+        try:
+            return measure()
+        finally:
+            self.load(x, self.p)
+
     def wall_thickness(self, x) -> tuple[np.ndarray, np.ndarray]:
         """(Theta, current wall thickness) along the reference polar angle at state x."""
-        self.load(x, self.p)
-        return self._wall_thickness()
+        return self._centred(x, self._wall_thickness)
+
+    def surface_radius(self, x, surface: int = OUTER) -> tuple[np.ndarray, np.ndarray]:
+        """(Theta, current distance |x| from the centre) along the outer (or inner) surface at state x."""
+        radii = self._centred(x, lambda: self._surface_radii(surface))
+        theta = np.array(sorted(radii))
+        return theta, np.array([radii[t] for t in theta])
 
     def spectrum(self, x, p):
         self.load(x, p)

@@ -55,7 +55,7 @@ class Case:
     kappa: float = 1e3
     P_range: tuple = (-1.2, 0.2)
     A_max: float = 0.3  # stop when the amplitude exceeds this
-    lambda_i_min: float = 0.3  # stop before the inner surface closes on itself
+    lambda_i_min: float = 0.01  # stop before a point of the inner surface reaches the centre
     pole_gap_min: float = 0.02  # stop before the poles touch (no contact in the model)
 
     def __post_init__(self):
@@ -391,6 +391,26 @@ def bifurcated(result):
     keep = A > BIFURCATED_AMPLITUDE
     order = np.argsort(A[keep])
     return A[keep][order], P[keep][order]
+
+
+# --- the two shapes of an even mode (Fig. 10) -------------------------------------------------------------
+def even_mode_shapes(case: Case, critical: dict | None = None, vector: np.ndarray | None = None,
+                     A_plus: float = 0.12, A_minus: float = 1.0, quiet: bool = True) -> dict:
+    """Section 5.3 on t^e = 0.9: "in the former we observe the formation of a protrusion along the equatorial
+    line; while in the latter the two poles collapse until we reach the self-contacting configuration".
+
+    +delta A followed to A = A_plus: the polar angle (degrees) where the outer surface is furthest from the
+    centre; -delta A followed to A = A_minus or until the inner poles are `case.pole_gap_min` apart (the model
+    has no contact): the gap, A and P̄ where it stops, and its status."""
+    critical = critical or critical_mode(case)
+    if vector is None:
+        vector = critical_eigenvector(case, critical)
+    plus, problem = imperfect_run(replace(case, A_max=A_plus), DELTA_A, critical=critical, mode=vector, quiet=quiet)
+    theta, r = problem.surface_radius(plus.branch.state(-1))
+    minus, _ = imperfect_run(replace(case, A_max=A_minus), -DELTA_A, critical=critical, mode=vector, quiet=quiet)
+    end = minus.branch[-1]
+    return {"bulge_theta_deg": float(np.degrees(theta[int(np.argmax(r))])), "A_plus": plus.branch[-1].data["A"],
+            "pole_gap": end.data["pole_gap"], "A_minus": end.data["A"], "P_minus": end.p, "status": minus.status}
 
 
 # --- Koiter's law on the model: the zero-imperfection threshold -----------------------------------------------
