@@ -1,13 +1,14 @@
 """The statements of Section 5.3 at the paper's resolution (issue 6: coarse mesh in CI, the paper's in make bench).
 
-The three Section-5 claims of `reproduction.claims` (odd pitchforks, the transcritical even mode with Koiter's
-fit of its limit points, necking of the monolayer only) evaluated on the mesh "paper" (28 078 DOFs at
-t^e = 0.9, the authors' resolution), and the Fig. 9 branch of t^e = 0.9, +delta A followed to A = 0.3, with
-the state of the tangent where it stops (`fem.postbuckling.instability_report`).  That branch is saved where
+The Section-5 claims of `reproduction.claims` (`SECTION5`: odd pitchforks, the transcritical even mode with
+Koiter's fit of its limit points, its two shapes, necking of the monolayer only) evaluated on the mesh "paper"
+(28 078 DOFs at t^e = 0.9, the authors' resolution), and the Fig. 9 branch of t^e = 0.9, +delta A followed to
+A = 0.3, with the state of the tangent at its first singular point, where the inner face creases
+(`fem.postbuckling.instability_report`).  That branch is saved where
 `make figures` at the paper's resolution keeps it (figures/out/branches/), so either run reuses the other's.
 
 Writes figures/out/bench_postbuckling.csv.  `python -m benchmarks bench_postbuckling [--mesh paper|default|coarse]`;
-about 40 min on the paper mesh with the 2 cores to itself, 4 min on the coarse one.
+about 27 min on the paper mesh (measured with a second run on the 2 cores), 4 min on the coarse one.
 """
 
 from __future__ import annotations
@@ -20,24 +21,26 @@ from figures.output import write_table
 
 
 def fig9_branch_end(mesh: str) -> dict:
-    """The Fig. 9 branch of t^e = 0.9, +delta A (the equatorial protrusion): how far it goes and why it stops."""
-    from figures.postbuckling import branch_path
+    """The Fig. 9 branch of t^e = 0.9, +delta A (the equatorial protrusion): its first singular point, where the
+    inner face creases on fine meshes, with the state of the tangent there, and where the run ended."""
+    from figures.postbuckling import branch_path, first_singular_point
     from reproduction.fem import postbuckling as pb
 
     case = pb.Case(te=0.9, mesh=mesh)
     result, problem = pb.imperfect_run(case, pb.DELTA_A, path=branch_path(case, pb.DELTA_A), quiet=True)
-    end = result.branch.parameters.get("end")
-    if end is None and result.status.startswith("step too small"):  # a branch saved before reports existed
-        end = pb.instability_report(problem, result.branch.state(-1), result.branch[-1].p)
     last = result.branch[-1]
-    text = f"{result.status}; {len(result.branch)} points, A = {last.data['A']:.3f} at P̄ = {last.p:.4f}"
-    if end:
-        text += (f"; lowest eigenvalue {end['eigenvalue']:.2f}, its mode on the {end['surface']} surface at "
-                 f"Θ = {end['theta_deg']:.1f}°, carried by {100 * end['share']:.1f}% of its nodes "
-                 f"({'localised' if end['localised'] else 'global'}); smallest in-plane stretch "
-                 f"{end['min_stretch']:.3f} at R = {end['min_stretch_R']:.3f}, Θ = {end['min_stretch_theta_deg']:.1f}°"
-                 f" (hoop stretch there {end['hoop_there']:.3f})")
-    return {"claim": "fig9 t^e=0.9 +δA branch end", "holds": "", "reproduced": text}
+    text = f"{result.status}; {len(result.branch)} points, last A = {last.data['A']:.3f} at P̄ = {last.p:.4f}"
+    singular = first_singular_point(result)
+    if singular is None:
+        return {"claim": "fig9 t^e=0.9 +δA branch", "holds": "", "reproduced": text + "; no singular point"}
+    i = singular["index"]
+    end = pb.instability_report(problem, result.branch.state(i), result.branch[i].p)
+    text += (f"; first singular point ({singular['kind']}) at A = {abs(singular['A_signed']):.4f}, "
+             f"P̄ = {singular['P']:.4f}: lowest eigenvalue {end['eigenvalue']:.2f}, its mode on the {end['surface']} "
+             f"surface at Θ = {end['theta_deg']:.1f}°, carried by {100 * end['share']:.1f}% of its nodes "
+             f"({'localised' if end['localised'] else 'global'}); smallest in-plane stretch {end['min_stretch']:.3f} "
+             f"at R = {end['min_stretch_R']:.3f}, Θ = {end['min_stretch_theta_deg']:.1f}° (hoop {end['hoop_there']:.3f})")
+    return {"claim": "fig9 t^e=0.9 +δA branch", "holds": "", "reproduced": text}
 
 
 def main(argv=None) -> None:

@@ -1,10 +1,10 @@
 """Fig. 9: post-buckling in compression, P̄ against the signed amplitude A (Section 5.3).
 
 V̄ = 0.3, mu^e/mu^d = 10, t^d = 0.9, t^e = 0.9, 0.95, 1 (blue, orange, green), both signs of the imperfection
-delta A = +-1e-5 R_o along the critical mode of the impedance analysis; x: the impedance threshold; o: where
-a branch could not be followed further (on the paper mesh the t^e = 0.9, +delta A branch stops at A = 0.127,
-where the inner face of the equatorial fold wrinkles on the element scale: docs/postbuckling.md; the table's
-parameters hold the state of the tangent there).
+delta A = +-1e-5 R_o along the critical mode of the impedance analysis; x: the impedance threshold; o: the first
+singular point of a branch, where the continuation stopped or turned a sharp corner (on the default and paper
+meshes the t^e = 0.9, +delta A branch meets one at A = 0.125-0.127, where the inner face of the equatorial
+protrusion creases: docs/postbuckling.md; the table's parameters say where).
 Time on this machine (2 shared cores): about 3 min with the coarse mesh (default), `--mesh paper` (or
 REPRODUCTION_MESH=paper) runs the authors' resolution (see benchmarks/bench_continuation.py for its cost).
 """
@@ -36,9 +36,10 @@ def main(argv=None):
             rows += fp.branch_rows(label, result)
             A, P = result.branch.column("A_signed"), result.branch.column("P")
             ax.plot(A, P, color=fp.COLOURS[te], label=f"$t^e={te:g}$" if delta > 0 else None)
-            if result.branch.parameters.get("end"):
-                ends[label] = result.branch.parameters["end"]
-                ax.plot(A[-1], P[-1], "o", mfc="none", color=fp.COLOURS[te])
+            singular = fp.first_singular_point(result)
+            if singular is not None:  # where the inner face creases on the finer meshes (docs/postbuckling.md)
+                ends[label] = singular
+                ax.plot(singular["A_signed"], singular["P"], "o", mfc="none", color=fp.COLOURS[te])
         mark(ax, 0.0, critical["P"], "compression", colour=fp.COLOURS[te])
     ax.set_xlabel("$A$")
     ax.set_ylabel(r"$\overline{P}$")
@@ -46,7 +47,7 @@ def main(argv=None):
     ax.grid(alpha=0.3)
     save_figure(fig, NAME)
     write_table(NAME, rows, {"figure": "Fig. 9", "V": 0.3, "mu_ratio": 10, "td": 0.9, "mesh": mesh,
-                             "delta_A": 1e-5, "impedance_thresholds": thresholds, "branch_ends": ends})
+                             "delta_A": 1e-5, "impedance_thresholds": thresholds, "singular_points": ends})
 
 
 if __name__ == "__main__":

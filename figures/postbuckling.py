@@ -49,6 +49,19 @@ def imperfect_branches(te: float, side: str, mesh: str, deltas=(pb.DELTA_A, -pb.
     return case, critical, out
 
 
+def first_singular_point(result) -> dict | None:
+    """The first point of a branch where the path could not be followed smoothly: a corner turned below the
+    checked step (event "sharp") or the end of a run that stopped on "step too small"; None if neither."""
+    for index, point in enumerate(result.branch.points):
+        if point.data.get("event") == "sharp":
+            return {"index": index, "P": point.p, "A_signed": point.data["A_signed"], "kind": "sharp corner"}
+    if result.status.startswith("step too small"):
+        point = result.branch[-1]
+        return {"index": len(result.branch) - 1, "P": point.p, "A_signed": point.data["A_signed"],
+                "kind": "stop", **result.branch.parameters.get("end", {})}
+    return None
+
+
 def branch_rows(label: str, result) -> list[dict]:
     keep = ("P", "A_signed", "A", "lambda_i_min", "lambda_i_max", "lambda_bar", "cavity_volume", "energy",
             "eig0", "eig1", "event", "ds", "newton")
