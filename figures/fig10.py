@@ -37,6 +37,9 @@ def sections_figure(name, te, side, deltas, amplitudes, argv, thickness=False):
     for r, (delta, (result, problem)) in enumerate(runs.items()):
         colour = "tab:blue" if delta > 0 else "tab:red"
         diagram.plot(result.branch.column("A_signed"), result.branch.column("P"), color=colour)
+        singular = fp.first_singular_point(result)  # the crease of the inner face on fine meshes (Fig. 9)
+        if singular is not None:
+            diagram.plot(singular["A_signed"], singular["P"], "o", mfc="none", color=colour)
         for c, index in enumerate(fp.picks(result, amplitudes)):
             point = result.branch[index]
             ax = fig.add_subplot(grid[r, c])

@@ -2,11 +2,11 @@
 
 V̄ = 0.3, t^d = 0.9, mu^e/mu^d = 10.  Imperfection delta A = +-1e-5 R_o along the finite-element critical mode
 (the SLEPc eigenvector of the impedance method's critical m at its threshold); the impedance thresholds are
-used only for comparison.  A branch "leaves the fundamental branch" where its amplitude A first exceeds 1e-3
-(a hundred times delta A); for a subcritical branch that is next to its imperfect limit point.
-Branches are cut at A = 0.12 to keep the suite short (about 3.5 min on the 2 shared cores; the MPI comparison
-is marked slow).
-"""
+used only for comparison.  Where a branch leaves the fundamental one is `postbuckling.departure`: its limit
+point if it turns, else the peak of its curvature; at the transcritical point Koiter's law, fitted to the
+limit points of several delta A, gives the threshold without imperfection.
+Branches are cut at A = 0.12 to keep the suite short (about 5 min on the 2 shared cores; the MPI comparison
+is marked slow)."""
 
 import json
 import math
