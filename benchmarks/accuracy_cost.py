@@ -223,12 +223,12 @@ def convergence_fits(rows: list[dict]) -> dict:
 
 
 def observed_orders(rows: list[dict]) -> list[str]:
-    lines = []
+    lines, fits = [], convergence_fits(rows)
     for kappa in FEM_KAPPAS:
-        if kappa not in convergence_fits(rows):
+        if kappa not in fits:
             lines.append(f"K/mu = {kappa:g}: fewer than three levels of the family converged: no order")
             continue
-        levels, p, limit = convergence_fits(rows)[kappa]
+        levels, p, limit = fits[kappa]
         if p is None:
             lines.append(f"K/mu = {kappa:g}: errors {levels}: not in the asymptotic range (the differences do not "
                          "fall like a power of h): no order")
@@ -306,7 +306,7 @@ def answer(rows: list[dict]):
     table_cells = {}
     lines = ["| method (error of) | cases | " + " | ".join(f"{d} digits (≤ {tolerance(d):.0e})" for d in DIGITS) + " |",
              "|---|---|" + "---|" * len(DIGITS)]
-    groups = {}
+    groups, fits = {}, convergence_fits(rows)
     for r in rows:
         groups.setdefault(_group(r), []).append(r)
     for name, sel in groups.items():
@@ -320,7 +320,7 @@ def answer(rows: list[dict]):
             # the cheapest setting from which on every finer one reaches the target (no lucky coarse level)
             good = [all(worst_of[t] <= tolerance(d) for t in settings[i:]) and
                     sum(r["setting"] == settings[i] for r in sel) == len(cases) for i in range(len(settings))]
-            fit = convergence_fits(rows).get(sel[0].get("K")) if sel[0]["method"] == "finite elements" else None
+            fit = fits.get(sel[0].get("K")) if sel[0]["method"] == "finite elements" else None
             if fit and fit[2] is not None and abs(fit[2]) > tolerance(d):
                 cells.append(f"not reliably: the K/mu part of the error is {fit[2]:+.1e}")
             elif any(good):

@@ -31,7 +31,7 @@ def compute(V: float) -> dict:
     shapes = {side: modes.mode_shape(paths[side], c.lambda_i, c.m) for side, c in crit.items() if c is not None}
     limits = radial.pressure_limit_points(V, GEOMETRY, GENT)
     # the snap-through jumps from the pressure maximum to the stiffened state at the same pressure
-    target = max(radial.equilibria(limits[0].P, V, GEOMETRY, GENT))
+    _, target = radial.snap_through(V, GEOMETRY, GENT)
     return {"V": V, "lambda_i": lam, "P": radial.loading_curve(GEOMETRY, GENT, "P", V, lam), "critical": crit,
             "shapes": shapes, "limits": limits, "snap_target": float(target), "lambda_V": paths["compression"].start}
 

@@ -32,8 +32,7 @@ def compute(item) -> list[dict]:
     table, critical = stability.marginal_sweep(ext, modes.PAPER_MODES)
     rows = []
     for j, (td, g) in enumerate(zip(tds, geoms)):
-        snap = radial.pressure_limit_points(V, g, GENT)[0]
-        target = float(max(radial.equilibria(snap.P, V, g, GENT)))
+        snap, target = radial.snap_through(V, g, GENT)
         k = critical[j]
         neck_m = modes.PAPER_MODES[k] if k >= 0 else -1
         neck = table[j, k] if k >= 0 else np.nan

@@ -20,7 +20,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -35,9 +35,6 @@ class Point:
     p: float
     x: np.ndarray | None
     data: dict[str, Any] = field(default_factory=dict)
-
-    def __getitem__(self, key: str) -> Any:
-        return self.p if key == "p" else self.data[key]
 
 
 def _format(value: Any) -> str:
@@ -133,12 +130,6 @@ class Branch:
             self.save_table()
         return point
 
-    def truncate(self, n: int) -> None:
-        """Keep the first n points (a resumed run that redoes the tail)."""
-        del self.points[n:]
-        if self.path is not None:
-            self.save_table()
-
     # --- reading -------------------------------------------------------------------------------------
     def __len__(self) -> int:
         return len(self.points)
@@ -187,7 +178,7 @@ class Branch:
         branch.parameter = columns[1]
         for row in reader:
             values = dict(zip(columns, row))
-            data = {k: _parse(values[k]) for k in columns[2:] if _parse(values[k]) is not None}
+            data = {k: v for k, v in ((k, _parse(values[k])) for k in columns[2:]) if v is not None}
             branch.points.append(Point(float(values[columns[1]]), None, data))
         return branch
 
@@ -207,8 +198,3 @@ class Branch:
                 branch.parameters.update(same)
                 return branch
         return cls(path, parameter, parameters, rank, size, keep_states)
-
-
-def concatenate_rows(branches: Iterable[tuple[str, Branch]]) -> list[dict[str, Any]]:
-    """The rows of several labelled branches, one table (for a figure's CSV)."""
-    return [{"branch": label, **row} for label, branch in branches for row in branch.rows()]

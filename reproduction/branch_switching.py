@@ -25,7 +25,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from reproduction.branch import Branch
-from reproduction.continuation import Result, Settings, unit_vector, bordered_newton, pseudo_arclength
+from reproduction.continuation import (Result, Settings, arclength_norm, bordered_newton, pseudo_arclength,
+                                       unit_vector)
 from reproduction.errors import ConvergenceError, InputError
 
 
@@ -50,7 +51,7 @@ def locate_crossing(problem, branch: Branch, index: int, settings: Settings, tol
     x0, p0 = branch.state(index - 1), branch[index - 1].p
     x1, p1 = branch.state(index), branch[index].p
     direction = unit_vector(problem, s, x1 - x0, p1 - p0)
-    length = np.sqrt(s.state_weight * problem.inner(x1 - x0, x1 - x0) + (p1 - p0) ** 2)
+    length = arclength_norm(problem, s, x1 - x0, p1 - p0)
     e0 = np.sort(problem.eigenvalues(x0, p0))
     e1 = np.sort(problem.eigenvalues(x1, p1))
     changed = np.nonzero(np.sign(e0) != np.sign(e1))[0]
@@ -89,19 +90,22 @@ def switch_at(problem, critical: CriticalPoint, settings: Settings, paths: tuple
     label = run.pop("label", "switched branch")
     out = {}
     for sign, path in zip(signs, tuple(paths) + (None,) * (len(signs) - len(paths))):
-        direction = (sign * phi_unit[0], 0.0)
-        ds = settings.ds
-        while True:  # the first step off the point, halved until the corrector converges
-            try:
-                corr = bordered_newton(problem, critical.x + ds * direction[0], critical.p, direction, settings)
-                break
-            except ConvergenceError:
-                ds /= 2
-                if ds < settings.ds_min:
-                    raise
-        first = unit_vector(problem, settings, corr.x - critical.x, corr.p - critical.p)
         branch = Branch.open(path, parameter=parameter, parameters={**parameters, "sign": sign})  # resumes
-        out[sign] = pseudo_arclength(problem, corr.x, corr.p, settings, branch=branch,
+        x0 = p0 = first = None  # a resumed branch goes on from its own last points
+        if len(branch) == 0:
+            direction = (sign * phi_unit[0], 0.0)
+            ds = settings.ds
+            while True:  # the first step off the point, halved until the corrector converges
+                try:
+                    corr = bordered_newton(problem, critical.x + ds * direction[0], critical.p, direction, settings)
+                    break
+                except ConvergenceError:
+                    ds /= 2
+                    if ds < settings.ds_min:
+                        raise
+            x0, p0 = corr.x, corr.p
+            first = unit_vector(problem, settings, corr.x - critical.x, corr.p - critical.p)
+        out[sign] = pseudo_arclength(problem, x0, p0, settings, branch=branch,
                                      initial_direction=first, label=f"{label} {'+' if sign > 0 else '-'}phi", **run)
     return out
 
@@ -112,9 +116,9 @@ def imperfect_branches(make_problem: Callable[[float], object], x0: Callable[[ob
     from (x0(problem), p0).  Returns {delta A: Result}."""
     out = {}
     paths = paths or [None] * len(amplitudes)
+    parameter, parameters = run.pop("parameter", "p"), run.pop("parameters", None)
     for delta, path in zip(amplitudes, paths):
         problem = make_problem(delta)
-        branch = Branch.open(path, parameter=run.get("parameter", "p"), parameters=run.get("parameters"))
-        kwargs = {k: v for k, v in run.items() if k not in ("parameter", "parameters")}
-        out[delta] = pseudo_arclength(problem, x0(problem), p0, settings, branch=branch, **kwargs)
+        branch = Branch.open(path, parameter=parameter, parameters=parameters)
+        out[delta] = pseudo_arclength(problem, x0(problem), p0, settings, branch=branch, **run)
     return out

@@ -10,7 +10,7 @@ rather than skipping it.  The same registry feeds `tests/test_claims.py` and the
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import partial
+from functools import lru_cache, partial
 from typing import Callable
 
 from scipy.optimize import brentq
@@ -123,12 +123,19 @@ def _elastic_path(te):
     return stability.loading_path(Geometry(1.0, te), GENT, "P", 0.0, "compression")
 
 
+@lru_cache(maxsize=None)
+def _elastic_threshold(te):
+    """(path, first bifurcation over modes 1..60) of the elastic monolayer in compression (the Fig. 3 claims)."""
+    from reproduction import thresholds
+    path = _elastic_path(te)
+    return path, thresholds.thresholds([path])[2][0]
+
+
 @claim("fig4-plateau", "Fig. 4 / Sec. 4.2.1",
        "for thick balloons with t^e <= 0.45 buckling occurs once λ_i reaches λ_i^c = 0.684, independently of the "
        "thickness (modes 1..11 as the paper; no mode up to 60 comes first)", "0.684 for t^e <= 0.45",
        "±0.001 (three digits); spread over t^e < 1e-4; boundary of the plateau 0.45 ± 0.01", slow=True)
 def _fig4_plateau():
-    from scipy.optimize import brentq
     from reproduction import stability, thresholds
     tes = (0.3, 0.35, 0.4, 0.44)
     paths = [_elastic_path(te) for te in tes]
@@ -148,13 +155,14 @@ def _fig4_plateau():
 @claim("fig4-mode2-window", "Fig. 4 / Sec. 4.2.1", "the buckling mode m = 2 occurs in moderately thick balloons "
        "(0.45 < t^e < 0.7)", "m = 2 for 0.45 < t^e < 0.7", "m = 2 at t^e = 0.46, 0.55, 0.65, 0.69; window ends 0.7 ± 0.02")
 def _fig4_window():
-    from scipy.optimize import brentq
     from reproduction import stability
     samples = (0.46, 0.55, 0.65, 0.69)
     _, critical = stability.marginal_sweep([_elastic_path(te) for te in samples], range(1, 12))
     found = [int(k) + 1 for k in critical]
-    m2_minus_m3 = lambda te: float(stability.first_roots([_elastic_path(te)], 2)[0]
-                                   - stability.first_roots([_elastic_path(te)], 3)[0])
+
+    def m2_minus_m3(te):
+        path = [_elastic_path(te)]
+        return float(stability.first_roots(path, 2)[0] - stability.first_roots(path, 3)[0])
     upper = brentq(m2_minus_m3, 0.69, 0.74, xtol=1e-5)
     return Outcome(f"critical m = {found} at t^e = {list(samples)}; m = 3 takes over at t^e = {upper:.4f}",
                    found == [2, 2, 2, 2] and abs(upper - 0.7) <= 0.02)
@@ -188,9 +196,8 @@ def _fig4_m1():
        "smaller thickness is more susceptible to buckling; a critical compression (P̄ < 0) is required",
        "P_c(0.4) < P_c(0.6) < P_c(0.9) < 0", "ordering")
 def _fig3_susceptible():
-    from reproduction import thresholds
     tes = (0.4, 0.6, 0.9)
-    overall = thresholds.thresholds([_elastic_path(te) for te in tes])[2]
+    overall = [_elastic_threshold(te)[1] for te in tes]
     text = ", ".join(f"t^e={te}: P̄_c={o.P:.4f} (m={o.m})" for te, o in zip(tes, overall))
     return Outcome(text, overall[0].P < overall[1].P < overall[2].P < 0.0)
 
@@ -202,8 +209,7 @@ def _fig3_shapes():
     from reproduction import thresholds
     ratios = {}
     for te in (0.4, 0.6, 0.9):
-        path = _elastic_path(te)
-        c = thresholds.thresholds([path])[2][0]
+        path, c = _elastic_threshold(te)
         ratios[te] = (c.m, thresholds.mode_shape(path, c.lambda_i, c.m).surface_ratio())
     text = ", ".join(f"t^e={te}: m={m}, ratio {r:.4f}" for te, (m, r) in ratios.items())
     return Outcome(text, ratios[0.4][1] < 0.01 and ratios[0.6][1] > 0.5 and ratios[0.9][1] > 0.5)
@@ -217,9 +223,8 @@ def _de_paths(td, V, te=1.0, mu_ratio=1.0):
 
 def _snap_window(td, V, te=1.0, mu_ratio=1.0):
     """(λ_i at the pressure maximum, λ_i of the stiffened state it jumps to at the same pressure)."""
-    g, mat = Geometry(td, te), Material(mu_ratio=mu_ratio)
-    snap = radial.pressure_limit_points(V, g, mat)[0]
-    return snap.lambda_i, float(max(radial.equilibria(snap.P, V, g, mat)))
+    snap, target = radial.snap_through(V, Geometry(td, te), Material(mu_ratio=mu_ratio))
+    return snap.lambda_i, target
 
 
 def _low_voltage_snap(tds, more_modes):
@@ -270,27 +275,28 @@ def _fig6_low_all():
        "the snap-through, after the snap-through; its critical mode is always m = 1 (necking)",
        "m = 1, λ_snap < λ_neck < snap target", "modes 1..60 at t^d = 0.9; modes 1..11 at t^d = 0.3 ... 0.98", slow=True)
 def _fig5_necking():
-    from reproduction import stability, thresholds
+    from reproduction import thresholds
     rows, holds = [], True
     for td in (0.3, 0.5, 0.7, 0.9, 0.98):
         _, ext = _de_paths(td, 0.3)
         snap, target = _snap_window(td, 0.3)
-        if td == 0.9:
-            e = thresholds.thresholds([ext])[2][0]
-        else:
-            e = stability.marginal(stability.critical_points(ext, range(1, 12)), ext)
+        e = thresholds.thresholds([ext], more_modes=thresholds.MORE_MODES if td == 0.9 else ())[2][0]
         rows.append(f"t^d={td}: m={e.m} at λ_i={e.lambda_i:.4f} (snap {snap:.4f}, target {target:.3f})")
         holds &= e.m == 1 and snap < e.lambda_i < target
     return Outcome("; ".join(rows), holds)
 
 
-def _necking_on_voltage_path(te, P, reading, mu_ratio=10.0):
+def _voltage_path(te, P, mu_ratio=10.0):
+    """The V̄-controlled path of t^d = 0.9 at fixed P̄ and its voltage maximum (the snap-through)."""
     from reproduction import stability
     g, mat = Geometry(0.9, te), Material(mu_ratio=mu_ratio)
-    path = stability.loading_path(g, mat, "V", P, "extension")
-    neck = stability.critical_points(path, [1], electrical=reading)[0]
-    snap = radial.voltage_limit_points(P, g, mat)[0]
-    return neck, snap
+    return stability.loading_path(g, mat, "V", P, "extension"), radial.voltage_limit_points(P, g, mat)[0]
+
+
+def _necking_on_voltage_path(te, P, reading, mu_ratio=10.0):
+    from reproduction import stability
+    path, snap = _voltage_path(te, P, mu_ratio)
+    return stability.critical_points(path, [1], electrical=reading)[0], snap
 
 
 @claim("fig7-necking-te1-at-snap", "Fig. 7 / Sec. 4.2.3", "for t^e = 1 (balloon A) necking occurs with the "
@@ -398,6 +404,7 @@ def _fig7_stiffness():
     return Outcome(text, te[(10.0, 0.0)] > te[(1.0, 0.0)] + 1e-5 and te[(10.0, 0.06)] > te[(1.0, 0.06)] + 1e-5)
 
 
+@lru_cache(maxsize=None)
 def _fig8_modes(reading):
     from reproduction import thresholds
     out = {}
@@ -452,10 +459,8 @@ def _survives(reading):
     rows, holds = [], True
     for P in (0.0, 0.06):
         for te in (0.95, 0.85):
-            g, mat = Geometry(0.9, te), Material(mu_ratio=10.0)
-            path = stability.loading_path(g, mat, "V", P, "extension")
+            path, snap = _voltage_path(te, P)
             first = stability.marginal(stability.critical_points(path, range(1, 12), electrical=reading), path)
-            snap = radial.voltage_limit_points(P, g, mat)[0]
             rows.append(f"P̄={P}, t^e={te}: " + ("none" if first is None else
                         f"m={first.m} at λ_i={first.lambda_i:.4f}, V̄={first.V:.4f}") + f" (snap {snap.lambda_i:.4f})")
             holds &= first is None or first.lambda_i > snap.lambda_i
@@ -493,14 +498,24 @@ def markdown_table(rows: list[dict]) -> str:
 KOITER_DELTAS = (3e-6, 5e-6, 1e-5, 2e-5, 4e-5)  # -delta A side of t^e = 0.9, where the path turns
 
 
+@lru_cache(maxsize=None)
+def _critical_mode_and_vector(te: float, side: str, mesh: str):
+    """The impedance threshold and the FE critical mode of a case, computed once per process (the critical mode
+    depends on neither A_max nor delta A)."""
+    from reproduction.fem import postbuckling as pb
+
+    case = pb.Case(te=te, side=side, mesh=mesh)
+    critical = pb.critical_mode(case)
+    return critical, pb.critical_eigenvector(case, critical)
+
+
 def _postbuckling_branches(te: float, side: str, mesh: str):
     """(critical, vector, plus, minus): the impedance threshold, the FE critical mode and the two imperfect FE
     branches, cut at A = 0.12."""
     from reproduction.fem import postbuckling as pb
 
     case = pb.Case(te=te, side=side, A_max=0.12, mesh=mesh)
-    critical = pb.critical_mode(case)
-    vector = pb.critical_eigenvector(case, critical)
+    critical, vector = _critical_mode_and_vector(te, side, mesh)
     runs = [pb.imperfect_run(case, d, critical=critical, mode=vector, quiet=True)[0] for d in (1e-5, -1e-5)]
     return critical, vector, runs[0], runs[1]
 
@@ -558,7 +573,7 @@ def even_mode_shapes(mesh: str = "coarse") -> Outcome:
     from reproduction.fem import postbuckling as pb
 
     case = pb.Case(te=0.9, mesh=mesh)
-    shapes = pb.even_mode_shapes(case)
+    shapes = pb.even_mode_shapes(case, *_critical_mode_and_vector(0.9, "compression", mesh))
     return Outcome(f"+δA: outer surface furthest from the centre at Θ = {shapes['bulge_theta_deg']:.1f}° "
                    f"(A = {shapes['A_plus']:.2f}); -δA: inner poles {shapes['pole_gap']:.3f} R_o apart at "
                    f"A = {shapes['A_minus']:.2f}, P̄ = {shapes['P_minus']:.3f} ({mesh} mesh)",

@@ -224,16 +224,12 @@ def _marginal(args):
     geometries = [Geometry(v, geometry.te) if args.sweep == "td" else Geometry(geometry.td, v) for v in values]
     paths = [_loading_path(args, g, material) for g in geometries]
     with Progress(len(args.modes), f"marginal {args.sweep}") as bar:
-        columns = []
-        for m in args.modes:
-            columns.append(stability.first_roots(paths, m, args.electrical))
-            bar.step(f"m={m}")
-    table = np.column_stack(columns)
+        table, critical = stability.marginal_sweep(paths, args.modes, args.electrical,
+                                                   progress=lambda m: bar.step(f"m={m}"))
     rows = []
-    for v, path, row in zip(values, paths, table):
-        found = [(abs(lam - path.start), m, lam) for m, lam in zip(args.modes, row) if not math.isnan(lam)]
-        if found:
-            _, m, lam = min(found)
+    for v, path, row, k in zip(values, paths, table, critical):
+        if k >= 0:
+            m, lam = args.modes[k], row[k]
             P, V = path.loads(np.array([lam]))
             rows.append({args.sweep: float(v), "m": m, "lambda_i": float(lam), "P": float(P[0]), "V": float(V[0])})
         else:

@@ -53,7 +53,7 @@ import io
 import math
 import time
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable, Mapping, Protocol, Sequence
+from typing import Callable, Protocol, Sequence
 
 import numpy as np
 
@@ -143,7 +143,8 @@ class Result:
 
 
 # --- small helpers on (x, p) pairs -----------------------------------------------------------------
-def _norm(problem, s: Settings, dx: np.ndarray, dp: float) -> float:
+def arclength_norm(problem, s: Settings, dx: np.ndarray, dp: float) -> float:
+    """||(dx, dp)|| = sqrt(w <dx, dx> + dp^2)."""
     return math.sqrt(max(s.state_weight * problem.inner(dx, dx), 0.0) + dp * dp)
 
 
@@ -153,7 +154,7 @@ def _dot(problem, s: Settings, a: tuple, b: tuple) -> float:
 
 def unit_vector(problem, s: Settings, dx: np.ndarray, dp: float) -> tuple[np.ndarray, float]:
     """(dx, dp) normalised in the arclength metric w <dx, dx> + dp^2."""
-    n = _norm(problem, s, dx, dp)
+    n = arclength_norm(problem, s, dx, dp)
     if not n > 0:
         raise ConvergenceError("continuation: a zero direction (two equal consecutive points)")
     return dx / n, dp / n
@@ -203,7 +204,7 @@ def newton(problem, x: np.ndarray, p: float, s: Settings) -> _Correction:
             break
         (dx,) = problem.jacobian(x, p)([r])
         x -= dx
-        step = _norm(problem, s, dx, 0.0)
+        step = arclength_norm(problem, s, dx, 0.0)
         r = problem.residual(x, p)
         norm = _residual_norm(problem, r)
     raise ConvergenceError(f"Newton: no convergence in {s.max_iterations} iterations at p = {p:.8g} "
@@ -248,7 +249,7 @@ def bordered_newton(problem, x: np.ndarray, p: float, direction: tuple[np.ndarra
         dx = -a - dp * b
         x = x + dx
         p = p + dp
-        step = _norm(problem, s, dx, dp)
+        step = arclength_norm(problem, s, dx, dp)
         r = problem.residual(x, p)
         norm = _residual_norm(problem, r)
     raise ConvergenceError(f"corrector: no convergence in {s.max_iterations} iterations near p = {p:.8g} "
@@ -293,10 +294,6 @@ def _eigenvalues_of(point: Point) -> np.ndarray | None:
 
 
 # --- the runs -------------------------------------------------------------------------------------------
-def _record(branch: Branch, x, p, data: Mapping[str, Any]) -> Point:
-    return branch.append(p, x, data)
-
-
 def _note(point: Point, branch: Branch, watch: str | None) -> str:
     d = point.data
     extra = f"  {watch}={d[watch]:.5g}" if watch and isinstance(d.get(watch), (int, float)) else ""
@@ -313,7 +310,8 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
 
     A `branch` that already holds points is resumed from its last two saved states (x0, p0 are then
     ignored).  `initial_direction` (default: dp of sign `settings.direction`) orients the first step, e.g.
-    along a null vector for branch switching.  `watch` names an observable shown in the progress line.
+    along a null vector for branch switching.  `stop(point)` is asked once for each point (the start and each
+    accepted one).  `watch` names an observable shown in the progress line.
     """
     s = settings
     branch = branch if branch is not None else Branch()
@@ -326,11 +324,9 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
         corr = newton(problem, x0, p0, s)
         orient = initial_direction or (np.zeros_like(np.asarray(x0, dtype=float)), float(s.direction))
         tangent = tangent_at(problem, corr.x, corr.p, orient, s)
-        if initial_direction is None and tangent[1] * s.direction < 0:
-            tangent = (-tangent[0], -tangent[1])
         data, _ = _measure(problem, corr.x, corr.p)
         data.update(step=0, ds=s.ds, newton=corr.iterations, tangent_p=tangent[1], angle=0.0, event="")
-        _record(branch, corr.x, corr.p, data)
+        branch.append(corr.p, corr.x, data)
         ds = s.ds
     else:
         last = branch[-1]
@@ -345,18 +341,14 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
     with Progress(s.max_steps, label, stream=stream, done=steps_done) as progress:
         while True:
             last = branch[-1]
-            if steps_done >= s.max_steps:
-                result.status = "max steps"
-                break
-            if not s.p_min <= last.p <= s.p_max:
-                result.status = "left parameter range"
-                break
-            if stop is not None and stop(last):
-                result.status = "stopped"
-                break
-            if ds < s.ds_min:
-                result.status = "step too small"
-                break
+            if not refused:  # a new point: the stopping rules (a refused step retries from the same point)
+                status = ("max steps" if steps_done >= s.max_steps else
+                          "left parameter range" if not s.p_min <= last.p <= s.p_max else
+                          "stopped" if stop is not None and stop(last) else
+                          "step too small" if ds < s.ds_min else "")
+                if status:
+                    result.status = status
+                    break
             x_last = branch.state(-1)
             if s.predictor == "secant" and len(branch) >= 2 and refused < 2:
                 direction = unit_vector(problem, s, x_last - branch.state(-2), last.p - branch[-2].p)
@@ -372,7 +364,7 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
             if corr is not None:
                 result.newton_iterations += corr.iterations
                 angle = _angle(problem, s, tangent, corr.tangent)  # curvature seen in one step
-                moved = _norm(problem, s, corr.x - x_pred, corr.p - p_pred)
+                moved = arclength_norm(problem, s, corr.x - x_pred, corr.p - p_pred)
                 geometric = s.safeguards and ds > s.unchecked_ds
                 if geometric and angle > s.max_angle:
                     why = f"direction turned by {angle:.3f} rad > {s.max_angle}"
@@ -384,11 +376,10 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
                     if s.safeguards and verdict == "jump":
                         why = "eigenvalues jumped"
                     elif s.safeguards and verdict == "crossing" and ds > s.locate_ds and ds / 2 >= s.ds_min:
-                        why = "bracketing a zero eigenvalue"
+                        why, hold = "bracketing a zero eigenvalue", True
             if why:
                 result.rejected += 1
                 refused += 1
-                hold = hold or why.startswith("bracketing")
                 ds /= 2
                 if ds < s.ds_min:
                     result.status = f"step too small: {why}"
@@ -416,7 +407,7 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
 
 def _accept(result: Result, branch: Branch, corr, data: dict, progress: Progress, watch) -> Point:
     """Add a converged point to the branch (and to the result's events if it is one) and report the step."""
-    point = _record(branch, corr.x, corr.p, data)
+    point = branch.append(corr.p, corr.x, data)
     if data.get("event"):
         result.events.append(point)
     progress.step(_note(point, branch, watch))
@@ -448,7 +439,7 @@ def natural(problem, x0: np.ndarray, p0: float, p_end: float, settings: Settings
         corr = newton(problem, x0, p0, s)
         data, _ = _measure(problem, corr.x, corr.p)
         data.update(step=0, ds=s.ds, newton=corr.iterations, event="")
-        _record(branch, corr.x, corr.p, data)
+        branch.append(corr.p, corr.x, data)
     ds = float(branch[-1].data.get("ds", s.ds))
     steps_done = int(branch[-1].data.get("step", len(branch) - 1))
     with Progress(s.max_steps, label, stream=stream, done=steps_done) as progress:

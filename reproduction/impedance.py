@@ -115,6 +115,19 @@ def concatenate(batches: list[WallStates]) -> WallStates:
 
 
 # --- one layer --------------------------------------------------------------------------------------------
+def layer_moduli(material: Material, layer: str):
+    """(μ, G) of the layer "de" (μ^d = 1, G^d) or "elastic" (μ^e/μ^d, G^e)."""
+    return (1.0, material.Gd) if layer == "de" else (material.mu_ratio, material.Ge)
+
+
+def layer_span(states: WallStates, layer: str):
+    """(x_start, x_end, T_rr(x_start)) of the integration of a layer, x = ln r: the DE layer from r_i (T_rr = -P)
+    and the elastic layer from r_o (T_rr = 0), both to r_m."""
+    if layer == "de":
+        return np.log(states.r_i), np.log(states.r_m), -states.P
+    return np.log(states.r_o), np.log(states.r_m), np.zeros(states.size)
+
+
 def layer_profile(states: WallStates, x_start, x_end, n_steps: int, layer: str, radial_stress_start):
     """Base state on the nodes x_j = x_start + j h/2, j = 0..2n (h = (x_end - x_start)/n), x = ln r.
 
@@ -127,13 +140,13 @@ def layer_profile(states: WallStates, x_start, x_end, n_steps: int, layer: str, 
     r = np.exp(x)
     R = np.cbrt(r**3 + states.R_i[:, None]**3 - states.r_i[:, None]**3)
     lam = r / R
-    mat = states.material
+    mu, gent = layer_moduli(states.material, layer)
     if layer == "de":
         D_R = states.Q[:, None] / R**2
-        slope = lam * (radial.elastic_dW_dlambda(lam, 1.0, mat.Gd) + radial.electric_dW_dlambda(lam, D_R))
+        slope = lam * (radial.elastic_dW_dlambda(lam, mu, gent) + radial.electric_dW_dlambda(lam, D_R))
         d = D_R / lam**2
     else:
-        slope = lam * radial.elastic_dW_dlambda(lam, mat.mu_ratio, mat.Ge)
+        slope = lam * radial.elastic_dW_dlambda(lam, mu, gent)
         d = np.zeros_like(lam)
     h = (x_end - x_start)[:, None] / n_steps
     g0, g1, g2 = slope[:, 0:-2:2], slope[:, 1:-1:2], slope[:, 2::2]
@@ -160,10 +173,11 @@ def step_propagators(G, h):
 def sweep_impedance(propagators, Z0):
     """Carry Z through the steps by the Möbius map; returns (Z_end, sign and log|.| of det U_end for
     U_start = I), det U_end = prod_k det(Φ11 + Φ12 Z_k)."""
-    Z, sign, log_abs = Z0, np.ones(Z0.shape[0]), np.zeros(Z0.shape[0])
+    Z, dets = Z0, []
     for Z, det in _mobius_steps(propagators, Z0):
-        sign, log_abs = sign * np.sign(det), log_abs + np.log(np.abs(det))
-    return Z, sign, log_abs
+        dets.append(det)
+    dets = np.array(dets).reshape(-1, Z0.shape[0])
+    return Z, np.prod(np.sign(dets), axis=0), np.sum(np.log(np.abs(dets)), axis=0)
 
 
 def _adjugate_and_det(N):
@@ -220,10 +234,10 @@ class LayerSweep:
     profile: tuple
 
 
-def stiffness_factor(states: WallStates, M, x_start, x_end, layer: str, trr0, mu, gent, indices):
+def stiffness_factor(states: WallStates, M, layer: str, indices, span):
     """s = max(1, λ³, min(ρ(G)/ρ(G_0), MAX_STIFFNESS_FACTOR)) at the faces and the midpoint of the layer,
     shape (B,): λ the hoop stretch, ρ the spectral radius of the Stroh matrix, G_0 that of the unstressed state
-    for the same M (ρ(G_0) ≈ M for large M).
+    for the same M (ρ(G_0) ≈ M for large M); span: `layer_span` of the layer.
 
     The step count was set per unit of M |Δ ln r|, but the fastest exponent of a stressed layer can be much
     larger: about M λ³ (λ³ = λ_θ/λ_r) in an inflated wall (13 M at λ = 2.34; at low m ρ/ρ(G_0) underrates it),
@@ -232,10 +246,10 @@ def stiffness_factor(states: WallStates, M, x_start, x_end, layer: str, trr0, mu
     the shooting roots (tests/test_hard_cases.py; now 5e-7 and 3e-7).  States no stiffer than the unstressed one
     keep the count they had.  Closer to locking than the paths go (beyond the cap) the error grows again.
     """
-    lam, d, trr = layer_profile(states, x_start, x_end, 1, layer, trr0)     # faces and midpoint
-    idx = list(indices)
-    G = stroh.stroh_matrix(np.asarray(M, float)[:, None], lam, d, trr, mu, gent)[..., idx, :][..., :, idx]
-    G0 = stroh.stroh_matrix(np.asarray(M, float), 1.0, 0.0, 0.0, mu, np.inf)[..., idx, :][..., :, idx]
+    lam, d, trr = layer_profile(states, *span[:2], 1, layer, span[2])     # faces and midpoint
+    mu, gent = layer_moduli(states.material, layer)
+    G = stroh.restrict(stroh.stroh_matrix(np.asarray(M, float)[:, None], lam, d, trr, mu, gent), indices)
+    G0 = stroh.restrict(stroh.stroh_matrix(np.asarray(M, float), 1.0, 0.0, 0.0, mu, np.inf), indices)
     rho = np.abs(np.linalg.eigvals(G)).max(axis=(-2, -1))
     rho0 = np.abs(np.linalg.eigvals(G0)).max(axis=-1)
     # ρ/ρ(G_0) diverges at the locking limit itself: capped (paths stop at I1 - 3 = 0.9 G, where it is 2-3), so
@@ -245,18 +259,12 @@ def stiffness_factor(states: WallStates, M, x_start, x_end, layer: str, trr0, mu
 
 def layer_sweep(states: WallStates, M, layer: str, indices, steps_per_decay=STEPS_PER_DECAY) -> LayerSweep:
     """Set up the Riccati integration of the DE layer (r_i -> r_m) or the elastic layer (r_o -> r_m)."""
-    mat = states.material
-    if layer == "de":
-        x_start, x_end = np.log(states.r_i), np.log(states.r_m)
-        trr0, mu, gent = -states.P, 1.0, mat.Gd
-    else:
-        x_start, x_end = np.log(states.r_o), np.log(states.r_m)
-        trr0, mu, gent = np.zeros(states.size), mat.mu_ratio, mat.Ge
-    n = steps_for(M * stiffness_factor(states, M, x_start, x_end, layer, trr0, mu, gent, indices), x_end - x_start,
-                  steps_per_decay)
+    span = layer_span(states, layer)
+    x_start, x_end, trr0 = span
+    n = steps_for(M * stiffness_factor(states, M, layer, indices, span), x_end - x_start, steps_per_decay)
     lam, d, trr = layer_profile(states, x_start, x_end, n, layer, trr0)
-    G = stroh.stroh_matrix(np.asarray(M, float)[:, None], lam, d, trr, mu, gent)
-    G = G[..., list(indices), :][..., :, list(indices)]
+    G = stroh.stroh_matrix(np.asarray(M, float)[:, None], lam, d, trr, *layer_moduli(states.material, layer))
+    G = stroh.restrict(G, indices)
     return LayerSweep(x_start, x_end, tuple(indices), step_propagators(G, (x_end - x_start) / n), (lam, d, trr))
 
 
@@ -296,7 +304,8 @@ def translation_complement(u_indices):
 @dataclass(frozen=True)
 class Interface:
     """The two impedances at r_m on the interface U-space (indices `u_indices` of η), and det U^d(r_m),
-    det U^e(r_m) of the layers' solutions normalised to U = I at their starting faces, as sign and log|.|."""
+    det U^e(r_m) of the layers' solutions normalised to U = I at their starting faces, as sign and log|.|;
+    `layers`: {layer: (LayerSweep, Z at its starting face)} of the layers that exist (for the mode shape)."""
 
     Ze: np.ndarray
     Zd: np.ndarray
@@ -305,10 +314,7 @@ class Interface:
     log_det_d: np.ndarray
     log_det_e: np.ndarray
     u_indices: list
-
-    def __iter__(self):
-        """Unpacks as (Ze, Zd, sign_d, sign_e, u_indices)."""
-        return iter((self.Ze, self.Zd, self.sign_d, self.sign_e, self.u_indices))
+    layers: dict
 
 
 def interface_matrices(states: WallStates, m: int, electrical: str = "grounded-interface",
@@ -320,20 +326,23 @@ def interface_matrices(states: WallStates, m: int, electrical: str = "grounded-i
     de_idx, el_idx = index_sets(states, m, electrical)
     space = de_idx if states.has_de_layer else el_idx
     unit = np.ones(states.size), np.zeros(states.size)
+    layers = {}
     if states.has_de_layer:
-        sweep = layer_sweep(states, M, "de", de_idx, steps_per_decay)
-        Zd, *det_d = sweep_impedance(sweep.propagators, stroh.inner_impedance(M, states.P, de_idx))
+        Z0 = stroh.inner_impedance(M, states.P, de_idx)
+        layers["de"] = layer_sweep(states, M, "de", de_idx, steps_per_decay), Z0
+        Zd, *det_d = sweep_impedance(layers["de"][0].propagators, Z0)
     else:
         Zd, det_d = stroh.inner_impedance(M, states.P, el_idx), unit
     k = len(space) // 2
     if states.has_elastic_layer:
-        sweep = layer_sweep(states, M, "elastic", el_idx, steps_per_decay)
         k_e = len(el_idx) // 2
-        Ze, *det_e = sweep_impedance(sweep.propagators, np.zeros((states.size, k_e, k_e)))
+        Z0 = np.zeros((states.size, k_e, k_e))
+        layers["elastic"] = layer_sweep(states, M, "elastic", el_idx, steps_per_decay), Z0
+        Ze, *det_e = sweep_impedance(layers["elastic"][0].propagators, Z0)
         Ze = _embed(Ze, el_idx, space)
     else:
         Ze, det_e = np.zeros((states.size, k, k)), unit
-    return Interface(Ze, Zd, det_d[0], det_e[0], det_d[1], det_e[1], [i for i in space if i < 3])
+    return Interface(Ze, Zd, det_d[0], det_e[0], det_d[1], det_e[1], [i for i in space if i < 3], layers)
 
 
 def bifurcation_terms(states: WallStates, m: int, electrical: str = "grounded-interface",
@@ -393,7 +402,6 @@ def wall_mode(states: WallStates, m: int, electrical: str = "grounded-interface"
         raise InputError(f"mode_shape takes one state, got {states.size}")
     if m < 1:
         raise InputError(f"mode_shape: mode m = {m} must be >= 1")
-    M = np.full(1, float(stroh.legendre_factor(m)))
     face = interface_matrices(states, m, electrical)
     u_idx = face.u_indices
     A = (face.Ze - face.Zd)[0]
@@ -401,16 +409,13 @@ def wall_mode(states: WallStates, m: int, electrical: str = "grounded-interface"
     _, sing, vt = np.linalg.svd(A @ basis)
     u_m = basis @ vt[-1]
     residual = float(np.linalg.norm(A @ u_m) / np.linalg.norm(A))
-    de_idx, el_idx = index_sets(states, m, electrical)
     layers = {}
-    if states.has_de_layer:
-        sweep = layer_sweep(states, M, "de", de_idx)
-        layers["de"] = displacements_backward(sweep, stroh.inner_impedance(M, states.P, de_idx), u_m)
-    if states.has_elastic_layer:
-        sweep = layer_sweep(states, M, "elastic", el_idx)
-        k_e = len(el_idx) // 2
-        u_e = u_m[[u_idx.index(i) for i in el_idx[:k_e]]]
-        r, U = displacements_backward(sweep, np.zeros((1, k_e, k_e)), u_e)
+    if "de" in face.layers:
+        layers["de"] = displacements_backward(*face.layers["de"], u_m)
+    if "elastic" in face.layers:
+        sweep, Z0 = face.layers["elastic"]
+        u_e = u_m[[u_idx.index(i) for i in sweep.indices[: Z0.shape[-1]]]]
+        r, U = displacements_backward(sweep, Z0, u_e)
         layers["elastic"] = (r[::-1], U[::-1])  # integrated from r_o inwards
     return layers, residual
 
@@ -437,10 +442,9 @@ def surface_bifurcation_function(states: WallStates, large_M: float = 1e8):
     k = len(idx) // 2
     lam = states.r_i / states.R_i
     d = states.Q / states.r_i**2 if de else np.zeros(states.size)
-    mu, gent = (1.0, states.material.Gd) if de else (states.material.mu_ratio, states.material.Ge)
-    G = stroh.stroh_matrix(large_M, lam, d, -states.P, mu, gent)
+    G = stroh.stroh_matrix(large_M, lam, d, -states.P, *layer_moduli(states.material, "de" if de else "elastic"))
     scale = np.array([1.0, 1.0, 1.0 / large_M, 1.0 / large_M, 1.0 / large_M, 1.0])
-    G_hat = (scale[:, None] * G / scale[None, :])[..., list(idx), :][..., :, list(idx)] / large_M
+    G_hat = stroh.restrict(scale[:, None] * G / scale[None, :], idx) / large_M
     values, vectors = np.linalg.eig(G_hat)
     order = np.argsort(values.real, axis=-1)[:, :k]
     decaying = np.take_along_axis(vectors, order[:, None, :], axis=-1)

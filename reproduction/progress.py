@@ -10,11 +10,10 @@ class Progress:
     """`with Progress(total, "fig04 sweep") as bar: ... bar.step("t^e=0.45")` prints
     `fig04 sweep  12/60  20%  elapsed 3.1 s  ETA 12.4 s  t^e=0.45`."""
 
-    def __init__(self, total: int | None, label: str, stream=None, every: float = 0.0, done: int = 0):
+    def __init__(self, total: int | None, label: str, stream=None, done: int = 0):
         """`done`: steps already made (a resumed run), counted in the total but not in the ETA's rate."""
         self.total, self.label, self.count, self._done = total, label, done, done
         self.stream = stream or sys.stderr
-        self.every, self._last = every, 0.0
         self.start = time.perf_counter()
 
     def __enter__(self) -> "Progress":
@@ -26,11 +25,7 @@ class Progress:
 
     def step(self, note: str = "") -> None:
         self.count += 1
-        now = time.perf_counter()
-        if self.every and now - self._last < self.every and self.count != self.total:
-            return
-        self._last = now
-        elapsed = now - self.start
+        elapsed = time.perf_counter() - self.start
         if self.total:
             eta = elapsed / max(self.count - self._done, 1) * (self.total - self.count)
             head = f"{self.count}/{self.total} {100 * self.count / self.total:3.0f}%  elapsed {elapsed:.1f} s  ETA {eta:.1f} s"

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -239,6 +239,15 @@ def voltage_limit_points(P, geometry: Geometry, material: Material, lambda_range
     return points
 
 
+def snap_through(V, geometry: Geometry, material: Material, n: int = DEFAULT_QUADRATURE) -> tuple[LimitPoint, float]:
+    """The snap-through under pressure control at fixed V̄: the first pressure maximum, and the inner stretch of
+    the stiffened equilibrium at the same pressure that the balloon jumps to (the largest root there)."""
+    points = pressure_limit_points(V, geometry, material, n=n)
+    if not points:
+        raise InputError(f"no pressure maximum at V̄ = {V}: this balloon inflates without a snap-through")
+    return points[0], float(max(equilibria(points[0].P, V, geometry, material, n=n)))
+
+
 def equilibria(P, V, geometry: Geometry, material: Material, lambda_range=None,
                n: int = DEFAULT_QUADRATURE) -> np.ndarray:
     """Every inner stretch lambda_i in equilibrium under P̄ and V̄ (there can be three), sorted.
@@ -273,7 +282,9 @@ def equilibria(P, V, geometry: Geometry, material: Material, lambda_range=None,
 # --- the state through the wall ------------------------------------------------------------------------
 @dataclass(frozen=True)
 class RadialState:
-    """A radially symmetric equilibrium: everything follows from lambda_i, V̄ and the scene's parameters."""
+    """A radially symmetric equilibrium: everything follows from lambda_i, V̄ and the scene's parameters.
+
+    P and Q are cached: `radial_stress` needs P at every call (the shooting evaluates it at each step)."""
 
     lambda_i: float
     V: float
@@ -281,7 +292,7 @@ class RadialState:
     material: Material
     quadrature_points: int = DEFAULT_QUADRATURE
 
-    @property
+    @cached_property
     def P(self) -> float:
         return float(pressure(self.lambda_i, self.V, self.geometry, self.material, self.quadrature_points))
 
@@ -293,7 +304,7 @@ class RadialState:
     def lambda_o(self) -> float:
         return float(interface_stretches(self.lambda_i, self.geometry)[1])
 
-    @property
+    @cached_property
     def Q(self) -> float:
         """Q = r^2 D_r = R^2 D_R (0 without a DE layer)."""
         if not self.geometry.has_de_layer:

@@ -7,9 +7,10 @@ to r_o, where the remaining conditions give a square matrix whose determinant va
 columns are re-orthonormalised (QR with positive diagonal, so the determinant only changes by a positive factor)
 every time a mode has grown by e², which keeps them independent at large m.
 
-Nothing is shared with `reproduction.impedance` but the Stroh matrix and the inner impedance: the base state
-comes from the foundation's `RadialState` (T_rr by its own quadrature), the integrator is adaptive and the
-conditions are imposed on the solutions, not on a Riccati variable.
+Nothing is shared with `reproduction.impedance` but the Stroh matrix, the inner impedance and the bookkeeping
+(index sets, the m = 1 translation): the base state comes from the foundation's `RadialState` (T_rr by its own
+quadrature), the integrator is adaptive and the conditions are imposed on the solutions, not on a Riccati
+variable.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ def _local_stroh(state: RadialState, M: float, r, layer: str, indices):
     else:
         d, mu, gent = 0.0, state.material.mu_ratio, state.material.Ge
     G = stroh.stroh_matrix(M, lam, d, trr, mu, gent)
-    return G[np.ix_(indices, indices)]
+    return stroh.restrict(G, indices)
 
 
 def _integrate(state, M, Y, r_a, r_b, layer, indices, rtol, conditions):

@@ -113,6 +113,20 @@ class CriticalPoint:
         return {"m": self.m, "lambda_i": self.lambda_i, "P": self.P, "V": self.V}
 
 
+def critical_point(path: LoadingPath, m: int, lambda_i: float) -> CriticalPoint:
+    """Mode m bifurcating at lambda_i on `path` (NaN: it does not), with the loads there."""
+    if math.isnan(lambda_i):
+        return CriticalPoint(int(m), math.nan, math.nan, math.nan)
+    P, V = path.loads(np.array([lambda_i]))
+    return CriticalPoint(int(m), float(lambda_i), float(P[0]), float(V[0]))
+
+
+def scan_count(length: float, scan_points: int) -> int:
+    """Points of the grid that brackets roots on a path of this length in λ_i: at least scan_points, spaced by
+    at most SCAN_SPACING."""
+    return max(scan_points, int(np.ceil(length / SCAN_SPACING)) + 1)
+
+
 def _evaluate(paths, lambdas, m, electrical):
     """(sign, log|g|) of the bifurcation function of mode m at lambdas[j] (any shape after the path axis) on
     paths[j] (`impedance.bifurcation_terms`)."""
@@ -193,8 +207,7 @@ def first_roots(paths: list[LoadingPath], m: int, electrical: str = "grounded-in
     entire function g of `impedance.bifurcation_terms` has none; it would be a numerical failure): the search
     moves on past it.
     """
-    longest = max(abs(p.end - p.start) for p in paths)
-    frac = np.linspace(0.0, 1.0, max(scan_points, int(np.ceil(longest / SCAN_SPACING)) + 1))
+    frac = np.linspace(0.0, 1.0, scan_count(max(abs(p.end - p.start) for p in paths), scan_points))
     grids = np.array([p.start + (p.end - p.start) * frac for p in paths])
     sign, log_abs = _evaluate(paths, grids, m, electrical)
     change = sign[:, :-1] * sign[:, 1:] <= 0.0
@@ -229,17 +242,15 @@ def surface_threshold(path: LoadingPath, scan_points: int = SCAN_POINTS, xtol: f
     """The m -> ∞ limit along the path: the first λ_i at which the half-space at the inner face bifurcates
     (`impedance.surface_bifurcation_function`); m is reported as 0 and λ_i as NaN if it never does.  When the
     threshold over the modes searched sits at the largest mode, this is where higher modes converge."""
-    longest = abs(path.end - path.start)
-    grid = np.linspace(path.start, path.end, max(scan_points, int(np.ceil(longest / SCAN_SPACING)) + 1))
+    grid = np.linspace(path.start, path.end, scan_count(abs(path.end - path.start), scan_points))
     f = lambda x: impedance.surface_bifurcation_function(path.states(np.atleast_1d(x)))
     values = f(grid)
     for k in np.nonzero(np.sign(values[:-1]) * np.sign(values[1:]) <= 0.0)[0]:
         root = float(chandrupatla(lambda idx, x: f(x), grid[k:k + 1], grid[k + 1:k + 2], values[k:k + 1],
                                   values[k + 1:k + 2], xtol)[0])
         if abs(f(root)[0]) <= min(abs(values[k]), abs(values[k + 1])):     # a root, not a pole of Ẑ
-            P, V = path.loads(np.array([root]))
-            return CriticalPoint(0, root, float(P[0]), float(V[0]))
-    return CriticalPoint(0, math.nan, math.nan, math.nan)
+            return critical_point(path, 0, root)
+    return critical_point(path, 0, math.nan)
 
 
 def critical_points(path: LoadingPath, modes, electrical: str = "grounded-interface",
@@ -247,9 +258,7 @@ def critical_points(path: LoadingPath, modes, electrical: str = "grounded-interf
     """The first bifurcation of each mode along one path, with its loads; `progress(note)` after each mode."""
     out = []
     for m in modes:
-        lam = float(first_roots([path], int(m), electrical, scan_points, xtol)[0])
-        P, V = path.loads(np.array([lam])) if not math.isnan(lam) else (np.array([np.nan]), np.array([np.nan]))
-        out.append(CriticalPoint(int(m), lam, float(P[0]), float(V[0])))
+        out.append(critical_point(path, m, float(first_roots([path], int(m), electrical, scan_points, xtol)[0])))
         if progress is not None:
             progress(f"m={m}")
     return out
@@ -283,10 +292,16 @@ def marginal(points: list[CriticalPoint], path: LoadingPath) -> CriticalPoint | 
 
 
 def marginal_sweep(paths: list[LoadingPath], modes, electrical: str = "grounded-interface",
-                   scan_points: int = SCAN_POINTS, xtol: float = 1e-10):
+                   scan_points: int = SCAN_POINTS, xtol: float = 1e-10, progress=None):
     """λ_i^c(m) for every path and mode, (len(paths), len(modes)), batched over the paths (the Fig. 4 and
-    Fig. 6 sweeps), and the index of the critical mode per path (-1 where none bifurcates)."""
-    table = np.column_stack([first_roots(paths, int(m), electrical, scan_points, xtol) for m in modes])
+    Fig. 6 sweeps), and the index of the critical mode per path (-1 where none bifurcates).  `progress(m)`,
+    if given, is called after each mode."""
+    columns = []
+    for m in modes:
+        columns.append(first_roots(paths, int(m), electrical, scan_points, xtol))
+        if progress is not None:
+            progress(m)
+    table = np.column_stack(columns)
     start = np.array([p.start for p in paths])[:, None]
     distance = np.where(np.isnan(table), np.inf, np.abs(table - start))
     critical = np.where(np.isfinite(distance).any(axis=1), np.argmin(distance, axis=1), -1)

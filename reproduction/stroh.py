@@ -107,6 +107,12 @@ def stroh_matrix(M, hoop_stretch, displacement, radial_stress, mu, gent, permitt
     return G
 
 
+def restrict(G, indices):
+    """The rows and columns `indices` of G (..., n, n): a matrix of the reduced system, (..., k, k)."""
+    idx = list(indices)
+    return G[..., idx, :][..., :, idx]
+
+
 def inner_impedance(M, pressure, indices=FULL):
     """Z^d(r_i) = P [[-2, M, 0], [M, -1, 0], [0, 0, 0]] of eq. `initial-target-condition`, reduced to `indices`.
 
@@ -117,5 +123,4 @@ def inner_impedance(M, pressure, indices=FULL):
     z[..., 0, 0] = -2.0 * pressure
     z[..., 0, 1] = z[..., 1, 0] = M * pressure
     z[..., 1, 1] = -pressure
-    half = [i for i in indices if i < 3]
-    return z[..., half, :][..., :, half]
+    return restrict(z, [i for i in indices if i < 3])

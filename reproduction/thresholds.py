@@ -19,6 +19,7 @@ part of the path), and `critical_coating` solves necking_margin(t^e) = 0 for the
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,8 +83,7 @@ def first_over_more_modes(paths, thresholds, modes, electrical: str = "grounded-
     Modes are ranked on roots located to 1e-6; the winner is then refined to `xtol`."""
     lam = np.full(len(paths), np.nan)
     which = np.full(len(paths), -1)
-    short = [stability.LoadingPath(p.geometry, p.material, p.control, p.fixed, p.start,
-                                   float(t) if np.isfinite(t) else p.end) for p, t in zip(paths, thresholds)]
+    short = [dataclasses.replace(p, end=float(t) if np.isfinite(t) else p.end) for p, t in zip(paths, thresholds)]
     for m in modes:
         roots = stability.first_roots(short, int(m), electrical, scan_points, xtol=1e-6)
         for j, root in enumerate(roots):
@@ -92,7 +92,7 @@ def first_over_more_modes(paths, thresholds, modes, electrical: str = "grounded-
     for j in np.nonzero(which >= 0)[0]:
         p = short[j]
         beyond = lam[j] + 1e-5 * np.sign(p.end - p.start)
-        tight = stability.LoadingPath(p.geometry, p.material, p.control, p.fixed, p.start, float(beyond))
+        tight = dataclasses.replace(p, end=float(beyond))
         refined = stability.first_roots([tight], int(which[j]), electrical, 2 * scan_points + 1, xtol)[0]
         # a batch's step count follows its thickest state, so the rough root may sit a hair beyond the margin
         if np.isfinite(refined):
@@ -112,16 +112,12 @@ def thresholds(paths, electrical: str = "grounded-interface", paper_modes=PAPER_
     beyond 11 comes first.
     """
     table, critical = stability.marginal_sweep(paths, paper_modes, electrical)
-    paper = [None if k < 0 else _point(p, paper_modes[k], table[j, k]) for j, (p, k) in enumerate(zip(paths, critical))]
+    paper = [None if k < 0 else stability.critical_point(p, paper_modes[k], table[j, k])
+             for j, (p, k) in enumerate(zip(paths, critical))]
     ends = [p.end if c is None else c.lambda_i for p, c in zip(paths, paper)]
     lam, which = first_over_more_modes(paths, ends, more_modes, electrical)
-    overall = [c if w < 0 else _point(p, int(w), l) for p, c, l, w in zip(paths, paper, lam, which)]
+    overall = [c if w < 0 else stability.critical_point(p, w, l) for p, c, l, w in zip(paths, paper, lam, which)]
     return table, paper, overall
-
-
-def _point(path, m, lam):
-    P, V = path.loads(np.array([lam]))
-    return stability.CriticalPoint(int(m), float(lam), float(P[0]), float(V[0]))
 
 
 def necking_margin(te: float, td: float, mu_ratio: float, P: float, electrical: str,

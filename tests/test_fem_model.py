@@ -191,6 +191,7 @@ def test_fundamental_branch_agrees_with_the_radial_solution(default_states):
 def test_unstructured_mesh_keeps_the_boundary_nodes_and_the_fundamental_branch():
     """An unstructured interior (same boundary nodes) gives the same symmetric state to the mesh error."""
     ref = radial.equilibria(-0.3, 0.3, BILAYER, MAT)[0]
+    outer_nodes = {}
     for structured in (True, False):
         dens = Density(arc=80, per_thickness=40.0, structured=structured)
         model = BalloonModel(BILAYER, MAT, ModelOptions(mesh=dens, kappa=1e4))
@@ -198,8 +199,8 @@ def test_unstructured_mesh_keeps_the_boundary_nodes_and_the_fundamental_branch()
         model.set_loads(P=-0.3)
         newton.solve()
         assert abs(model.mean_inner_stretch() - ref) < 2e-5
-    assert model.surface_dofs(OUTER)[0].shape[0] == BalloonModel(
-        BILAYER, MAT, ModelOptions(mesh=Density(arc=80, per_thickness=40.0))).surface_dofs(OUTER)[0].shape[0]
+        outer_nodes[structured] = model.surface_dofs(OUTER)[0].shape[0]
+    assert outer_nodes[False] == outer_nodes[True]
 
 
 # --- eigenvalues --------------------------------------------------------------------------------------------

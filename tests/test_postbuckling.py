@@ -181,14 +181,14 @@ def test_large_steps_jump_over_the_turning_point_unless_safeguarded(modes):
     assert followed.branch[-1].p > fold.p
 
 
-def test_switching_along_the_null_vector_matches_the_imperfect_branches(branches):
+def test_switching_along_the_null_vector_matches_the_imperfect_branches(modes, branches):
     """Beyond the paper: on the perfect mesh the m = 5 crossing of the DE monolayer is an exact pitchfork; the
     branches followed from it along +-phi coincide with the imperfect branches away from the threshold."""
-    case = pb.Case(te=1.0, A_max=A_STOP)
+    case, critical, _ = modes(1.0, "compression")
     fundamental, problem = pb.fundamental_run(case, quiet=True)
     out = pb.switch_run(case, fundamental, problem, quiet=True)
     assert out["m"] == 5
-    assert out["P_c"] == pytest.approx(pb.critical_mode(case)["P"], rel=1e-2)
+    assert out["P_c"] == pytest.approx(critical["P"], rel=1e-2)
     imperfect = bifurcated(branches(1.0, "compression", 1e-5))
     grid = np.linspace(0.05, 0.1, 6)
     for sign, result in out["branches"].items():

@@ -147,9 +147,9 @@ def test_voltage_induced_stretch_and_the_papers_1014():
         values = np.array([lambda_V(td, V) for td in tds])
         assert np.all(np.diff(values) < 0) and np.all(values > 1)
     assert lambda_V(0.3, 0.1) == pytest.approx(1.014, abs=1e-3)
-    assert lambda_V(0.9, 0.1) == pytest.approx(1.0020, abs=1e-4)
+    assert lambda_V(0.9, 0.1) == pytest.approx(1.0020, abs=1e-4)      # computed value (regression)
     where = brentq(lambda td: lambda_V(td, 0.1) - 1.014, 0.25, 0.5, xtol=1e-8)
-    assert where == pytest.approx(0.301, abs=5e-3)
+    assert where == pytest.approx(0.301, abs=5e-3)                    # computed value (regression)
     # small-voltage membrane estimate lambda - 1 ~ V̄^2/6 bounds the thin-wall values from below
     assert lambda_V(0.99, 0.1) - 1 == pytest.approx(0.1**2 / 6, rel=0.05)
 

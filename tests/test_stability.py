@@ -113,6 +113,7 @@ def test_cli_critical_and_marginal(capsys):
     assert [p["m"] for p in out["modes"]] == [1, 2, 3, 4]
     assert out["modes"][0]["lambda_i"] is None                       # m = 1 never bifurcates here
     assert out["critical"]["m"] == 2
+    # regression value (this code's output); the root itself is checked against shooting in test_impedance CASES[0]
     assert out["critical"]["lambda_i"] == pytest.approx(0.71341647, abs=1e-6)
     assert main(["marginal", "--td", "1", "--te", "0.5", "--V", "0", "--modes", "2,3", "--sweep", "te",
                  "--to", "0.8", "--count", "2", "--json"]) == 0
@@ -132,6 +133,8 @@ def test_scene_stability_reads_the_scene():
     assert set(result) == {"compression", "extension"}
     assert result["compression"]["critical"].m == 5
     assert result["extension"]["critical"].m == 1
+    # regression value (this code's output); the m = 1 root on this path is checked against shooting in
+    # test_impedance CASES[3]
     assert result["extension"]["critical"].lambda_i == pytest.approx(1.6712592, abs=1e-6)
 
 

@@ -107,7 +107,7 @@ def check_spherical_operators(point=(0.9, 0.4, 1.1)):
     grad_c = sp.Matrix(3, 3, lambda i, j: sp.diff(u[i], X[j]))
     basis = [e_r, e_t, e_p]
     comp = lambda A, a, b: (basis[a].T * A * basis[b])[0]
-    ur, ut = (q.subs({R_: R_, T_: T_}) for q in polys[:2])
+    ur, ut = polys[:2]
     H = [[sp.diff(ur, R_), (sp.diff(ur, T_) - ut) / R_, 0],
          [sp.diff(ut, R_), (ur + sp.diff(ut, T_)) / R_, 0],
          [0, 0, (ur + ut * sp.cos(T_) / sp.sin(T_)) / R_]]

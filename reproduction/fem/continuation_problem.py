@@ -27,7 +27,6 @@ import math
 
 import numpy as np
 from mpi4py import MPI
-from petsc4py import PETSc
 
 import dolfinx.fem.petsc
 
@@ -49,17 +48,16 @@ class BalloonProblem:
         self.model, self.parameter = model, parameter
         self.newton = newton or NewtonSolver(model)
         self.eigen, self.track = eigen, track
-        imap = model.W.dofmap.index_map
-        self.n_owned = imap.size_local * model.W.dofmap.index_map_bs
         self.M = dolfinx.fem.petsc.assemble_matrix(model.forms["mass"])
         self.M.assemble()
         self.volume = 2 * math.pi * model.scalar("rho")
         self._a, self._b, self._c = self.M.createVecRight(), self.M.createVecLeft(), self.M.createVecRight()
-        self._translation = model.translation_vector().getArray()[: self.n_owned].copy()
+        self._translation = model.translation_vector().getArray()[: model.n_owned].copy()
         self._rhs, self._sol = self.newton.b.duplicate(), self.newton.b.duplicate()
         if eigen is None and track:
             self.eigen = self._make_eigen()
         self.counts = {"residual": 0, "factorisations": 0, "solves": 0, "eigen": 0}
+        self._last_spectrum = None  # (x, loads, Spectrum): a second request at the same state is not solved again
 
     def _make_eigen(self):
         from reproduction.fem.eigen import EigenSolver
@@ -75,14 +73,12 @@ class BalloonProblem:
     # --- state and loads --------------------------------------------------------------------------------
     def load(self, x: np.ndarray, p: float) -> None:
         """Put (x, p) into the model."""
-        model = self.model
-        model.w.x.array[: self.n_owned] = x
-        model.w.x.scatter_forward()
-        model.set_loads(**{self.parameter: p})
+        self.model.set_state(x)
+        self.model.set_loads(**{self.parameter: p})
 
     def state(self) -> np.ndarray:
         """The model's current state as x."""
-        return self.model.w.x.array[: self.n_owned].copy()
+        return self.model.get_state()
 
     @property
     def p(self) -> float:
@@ -101,11 +97,7 @@ class BalloonProblem:
         self.load(x, p)
         if self.parameter == "P":
             # R = dE/dw - P dV_cav/dw, so dR/dP = -dV_cav/dw: one assembly of a facet form
-            v = self._rhs
-            with v.localForm() as local:
-                local.set(0.0)
-            dolfinx.fem.petsc.assemble_vector(v, self.model.forms["cavity_gradient"])
-            v.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+            v = self.newton.assemble_vector(self.model.forms["cavity_gradient"], self._rhs)
             compat.set_bc(v, self.model.bcs)
             return -v.getArray()
         return self.newton.parameter_derivative(self.parameter, self._rhs).getArray().copy()
@@ -145,10 +137,11 @@ class BalloonProblem:
         model.remove_translation()  # A and u_R refer to the state with int rho u_2 dX = 0
         lo, hi = model.inner_stretches()
         r_lo, r_hi = model.outer_radii()
-        theta, uR = model.outer_radial_profile(model.w.x.array)
+        theta, uR = model.radial_profile(model.w.x.array, OUTER)
         c = legendre_coefficients(theta, uR, LEGENDRE_COLUMNS)
+        volume = model.cavity_volume()
         out = {**model.loads, "A": model.amplitude(), "lambda_i_min": lo, "lambda_i_max": hi,
-               "lambda_bar": model.mean_inner_stretch(), "cavity_volume": model.cavity_volume(),
+               "lambda_bar": model.mean_inner_stretch(volume), "cavity_volume": volume,
                "energy": model.energy(), "r_o_min": r_lo, "r_o_max": r_hi}
         out.update({f"c{m}": float(c[m]) for m in range(1, LEGENDRE_COLUMNS + 1)})
         _, h = self._wall_thickness()
@@ -161,13 +154,9 @@ class BalloonProblem:
         """{Theta: |x|} over the vertices of the outer (OUTER) or inner (INNER) surface for the model's current
         state (the structured mesh has the same angles on both), on every rank."""
         model = self.model
-        coords, d1, d2 = model.surface_dofs(tag)
-        radius = model.geometry.R_o if tag == OUTER else model.geometry.R_i
-        a = model.w.x.array
-        R = np.hypot(coords[:, 0], coords[:, 1])
-        on = np.isclose(R, radius, rtol=0, atol=1e-9)  # vertices (P2 edge midpoints lie inside the arc)
-        theta = np.round(np.arctan2(coords[on, 0], coords[on, 1]), 7)
-        r = np.hypot(coords[on, 0] + a[d1[on]], coords[on, 1] + a[d2[on]])
+        X, x = model.surface_vertices(tag)
+        theta = np.round(np.arctan2(X[:, 0], X[:, 1]), 7)
+        r = np.hypot(x[:, 0], x[:, 1])
         theta = np.concatenate(model.comm.allgather(theta))
         r = np.concatenate(model.comm.allgather(r))
         return dict(zip(theta.tolist(), r.tolist()))
@@ -209,9 +198,16 @@ class BalloonProblem:
         return theta, np.array([radii[t] for t in theta])
 
     def spectrum(self, x, p):
+        """The eigen-solver's Spectrum at (x, p).  The last one is kept: asking again at the same state (the null
+        vector at a located crossing whose spectrum was just read, `postbuckling.switch_run`) costs no solve."""
         self.load(x, p)
+        loads, last = self.model.loads, self._last_spectrum
+        if last is not None and last[1] == loads and np.array_equal(last[0], x):
+            return last[2]
         self.counts["eigen"] += 1
-        return self.eigen.solve()
+        spectrum = self.eigen.solve()
+        self._last_spectrum = (np.array(x, copy=True), loads, spectrum)
+        return spectrum
 
     def eigenvalues(self, x, p):
         if not self.track:
@@ -223,7 +219,7 @@ class BalloonProblem:
         dominant Legendre coefficient is positive (SLEPc's sign is arbitrary: +-phi name the same branch on
         every run)."""
         pair = min(self.spectrum(x, p).pairs, key=lambda q: abs(q.value))
-        vec = np.array(pair.vector[: self.n_owned], copy=True) * (1.0 if pair.legendre[pair.mode] >= 0 else -1.0)
+        vec = np.array(pair.vector[: self.model.n_owned], copy=True) * (1.0 if pair.legendre[pair.mode] >= 0 else -1.0)
         # SLEPc works without the pin; the continuation's states have the pinned u_2 fixed: shift u_2 so that
         # the pinned dof is zero (a translation, a null vector of R's tangent).
         return self._pinned(vec)
@@ -232,6 +228,6 @@ class BalloonProblem:
         """vec minus the translation that makes its pinned dof (in `bcs`, not in `bcs_free_translation`) zero."""
         model = self.model
         free = set(np.concatenate([bc.dof_indices()[0] for bc in model.bcs_free_translation]).tolist())
-        pin = [d for bc in model.bcs for d in bc.dof_indices()[0].tolist() if d not in free and d < self.n_owned]
+        pin = [d for bc in model.bcs for d in bc.dof_indices()[0].tolist() if d not in free and d < model.n_owned]
         shift = model.comm.allreduce(float(vec[pin[0]]) if pin else 0.0, op=MPI.SUM)
         return vec - shift * self._translation

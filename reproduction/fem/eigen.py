@@ -32,7 +32,7 @@ from slepc4py import SLEPc
 
 import dolfinx.fem.petsc
 
-from reproduction.fem.mesh import INNER
+from reproduction.fem.mesh import INNER, OUTER
 
 MAX_MODE = 40
 # The mode is read on the inner surface instead when it moves that surface this many times more: in thick
@@ -125,9 +125,8 @@ class EigenSolver:
         model = self.model
         if not model.has_potential:
             return 0
-        Qc, to_W = model.W.sub(1).collapse()
-        imap = model.W.dofmap.index_map
-        n_owned = imap.size_local * model.W.dofmap.index_map_bs
+        _, to_W = model.W.sub(1).collapse()
+        n_owned = model.n_owned
         phi = np.asarray(to_W)
         phi = phi[phi < n_owned]
         fixed = np.zeros(n_owned, dtype=bool)
@@ -156,7 +155,7 @@ class EigenSolver:
         for i in range(n_conv):
             lam = eps.getEigenpair(i, vr).real
             vec = vr.getArray().copy()  # M-orthogonal to the translation already
-            theta, uR = model.outer_radial_profile(vec)
+            theta, uR = model.radial_profile(vec, OUTER)
             theta_i, uR_i = model.radial_profile(vec, INNER)
             if np.max(np.abs(uR_i)) > INNER_DOMINANCE * np.max(np.abs(uR)):
                 theta, uR = theta_i, uR_i  # a mode localised on the inner face (thick walls)

@@ -236,21 +236,32 @@ class BalloonModel:
     def cavity_volume(self) -> float:
         return self.scalar("cavity")
 
-    def mean_inner_stretch(self) -> float:
+    def mean_inner_stretch(self, volume: float | None = None) -> float:
         """(V_cav / V_cav(0))^(1/3): lambda_i on the symmetric branch, a volume measure off it.
 
-        Normalised by the discrete reference volume, so the polygonal inner boundary adds no bias."""
-        return (self.cavity_volume() / self.reference_cavity_volume) ** (1.0 / 3.0)
+        Normalised by the discrete reference volume, so the polygonal inner boundary adds no bias.
+        `volume`: the current cavity volume if already assembled."""
+        volume = self.cavity_volume() if volume is None else volume
+        return (volume / self.reference_cavity_volume) ** (1.0 / 3.0)
+
+    def surface_vertices(self, tag) -> tuple[np.ndarray, np.ndarray]:
+        """(nominal X, current x) of the owned mesh vertices of the OUTER or INNER surface (which lie on its
+        nominal radius; the P2 edge midpoints lie inside the arc and are left out), for the current state."""
+        coords, d1, d2 = self.surface_dofs(tag)
+        radius = self.geometry.R_o if tag == OUTER else self.geometry.R_i
+        on = np.isclose(np.hypot(coords[:, 0], coords[:, 1]), radius, rtol=0, atol=1e-9)
+        a = self.w.x.array
+        return coords[on], coords[on] + np.column_stack([a[d1[on]], a[d2[on]]])
 
     def inner_stretches(self) -> tuple[float, float]:
         """(min, max) of |x|/|X| over the mesh vertices of the inner surface (they lie on R = R_i)."""
-        coords, d1, d2 = self._inner
-        a = self.w.x.array
-        R = np.hypot(coords[:, 0], coords[:, 1])
-        on = np.isclose(R, self.geometry.R_i, rtol=0, atol=1e-12)
-        lam = np.hypot(coords[on, 0] + a[d1[on]], coords[on, 1] + a[d2[on]]) / R[on]
-        lo = self.comm.allreduce(lam.min() if lam.size else np.inf, op=MPI.MIN)
-        hi = self.comm.allreduce(lam.max() if lam.size else -np.inf, op=MPI.MAX)
+        X, x = self.surface_vertices(INNER)
+        return self._min_max(np.hypot(x[:, 0], x[:, 1]) / np.hypot(X[:, 0], X[:, 1]))
+
+    def _min_max(self, values: np.ndarray) -> tuple[float, float]:
+        """(min, max) of the ranks' local values over the communicator."""
+        lo = self.comm.allreduce(values.min() if values.size else np.inf, op=MPI.MIN)
+        hi = self.comm.allreduce(values.max() if values.size else -np.inf, op=MPI.MAX)
         return lo, hi
 
     def energy(self) -> float:
@@ -277,16 +288,13 @@ class BalloonModel:
         return compat.petsc_vector(t).copy()
 
     # --- post-processing ---------------------------------------------------------------------------------
-    def outer_radial_profile(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(Theta, u_R) on the outer surface for local W-values (a state or an eigenvector), on every rank.
+    def radial_profile(self, values: np.ndarray, surface: int = OUTER) -> tuple[np.ndarray, np.ndarray]:
+        """(Theta, u_R) on the outer (OUTER) or the inner (INNER) surface for local W-values (a state or an
+        eigenvector), on every rank.
 
         Theta is the reference polar angle from the north pole, u_R = u . e_R (the reference radial direction,
         which is the current one on the fundamental branch).
         """
-        return self.radial_profile(values, OUTER)
-
-    def radial_profile(self, values: np.ndarray, surface: int = OUTER) -> tuple[np.ndarray, np.ndarray]:
-        """(Theta, u_R) on the outer (OUTER) or the inner (INNER) surface, as `outer_radial_profile`."""
         coords, d1, d2 = self._outer if surface == OUTER else self._inner
         R = np.hypot(coords[:, 0], coords[:, 1])
         uR = (values[d1] * coords[:, 0] + values[d2] * coords[:, 1]) / R
@@ -300,41 +308,43 @@ class BalloonModel:
         """(min, max) of the current distance |x| from the centre over the outer surface."""
         coords, d1, d2 = self._outer
         a = self.w.x.array
-        r = np.hypot(coords[:, 0] + a[d1], coords[:, 1] + a[d2])
-        lo = self.comm.allreduce(r.min() if r.size else np.inf, op=MPI.MIN)
-        hi = self.comm.allreduce(r.max() if r.size else -np.inf, op=MPI.MAX)
-        return lo, hi
+        return self._min_max(np.hypot(coords[:, 0] + a[d1], coords[:, 1] + a[d2]))
 
     def amplitude(self) -> float:
         """A = (max |u| - min |u|)/R_o over the outer surface (Section 5.3, without the sign of delta A)."""
         coords, d1, d2 = self._outer
         a = self.w.x.array
-        m = np.hypot(a[d1], a[d2])
-        lo = self.comm.allreduce(m.min() if m.size else np.inf, op=MPI.MIN)
-        hi = self.comm.allreduce(m.max() if m.size else -np.inf, op=MPI.MAX)
+        lo, hi = self._min_max(np.hypot(a[d1], a[d2]))
         return (hi - lo) / self.geometry.R_o
 
-    def cell_stretches(self) -> dict:
-        """Per cell (owned, at its midpoint) of the current state: the reference midpoint X (n, 2), the smallest
-        and largest principal stretch in the meridian plane (square roots of the eigenvalues of C_2D) and the
-        hoop stretch x_1/X_1.  Where the wall is most compressed is where a surface instability starts."""
+    def stretch_expressions(self):
+        """(DG0 space, {name: Expression}) of the current state's principal stretches at the cell midpoints:
+        "in_plane_min", "in_plane_max" (square roots of the eigenvalues of C_2D), "hoop" (x_1/X_1), and the
+        reference midpoint "X1", "X2".  Compiled on first use (post-processing only)."""
         if self._stretch_expressions is None:
             space = compat.function_space(self.msh, compat.scalar_element(self.msh, 0, "DG"))
             C2 = self._F2.T * self._F2
             half_trace, det = ufl.tr(C2) / 2, ufl.det(C2)
             root = ufl.sqrt(ufl.max_value(half_trace**2 - det, 0.0))
             X = ufl.SpatialCoordinate(self.msh)
-            exprs = [ufl.sqrt(half_trace - root), ufl.sqrt(half_trace + root), self._hoop, X[0], X[1]]
-            self._stretch_expressions = (space, [compat.expression(e, space) for e in exprs])
-        space, exprs = self._stretch_expressions
+            exprs = {"in_plane_min": ufl.sqrt(half_trace - root), "in_plane_max": ufl.sqrt(half_trace + root),
+                     "hoop": self._hoop, "X1": X[0], "X2": X[1]}
+            self._stretch_expressions = (space, {k: compat.expression(e, space) for k, e in exprs.items()})
+        return self._stretch_expressions
+
+    def cell_stretches(self) -> dict:
+        """Per cell (owned, at its midpoint) of the current state: the reference midpoint X (n, 2), the smallest
+        and largest principal stretch in the meridian plane and the hoop stretch x_1/X_1
+        (`stretch_expressions`).  Where the wall is most compressed is where a surface instability starts."""
+        space, exprs = self.stretch_expressions()
         n = space.dofmap.index_map.size_local  # owned cells (DG0: one dof each, owned first)
-        values = []
-        for e in exprs:
+        values = {}
+        for name, e in exprs.items():
             f = fem.Function(space)
             f.interpolate(e)
-            values.append(f.x.array[:n].copy())
-        low, high, hoop, X1, X2 = values
-        return {"X": np.column_stack([X1, X2]), "in_plane_min": low, "in_plane_max": high, "hoop": hoop}
+            values[name] = f.x.array[:n].copy()
+        return {"X": np.column_stack([values["X1"], values["X2"]]), "in_plane_min": values["in_plane_min"],
+                "in_plane_max": values["in_plane_max"], "hoop": values["hoop"]}
 
     # --- state as plain data (a branch stores these) -----------------------------------------------------
     def get_state(self) -> np.ndarray:

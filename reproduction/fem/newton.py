@@ -72,12 +72,17 @@ class NewtonSolver:
         self.timings = {"assemble": 0.0, "solve": 0.0, "iterations": 0}
 
     # --- assembly ------------------------------------------------------------------------------------
-    def residual(self, out: PETSc.Vec | None = None) -> PETSc.Vec:
-        b = self.b if out is None else out
-        with b.localForm() as local:
+    @staticmethod
+    def assemble_vector(form, out: PETSc.Vec) -> PETSc.Vec:
+        """Assemble a linear form into `out` (zeroed first, ghost contributions summed); no bcs applied."""
+        with out.localForm() as local:
             local.set(0.0)
-        dolfinx.fem.petsc.assemble_vector(b, self.model.forms["residual"])
-        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        dolfinx.fem.petsc.assemble_vector(out, form)
+        out.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        return out
+
+    def residual(self, out: PETSc.Vec | None = None) -> PETSc.Vec:
+        b = self.assemble_vector(self.model.forms["residual"], self.b if out is None else out)
         compat.set_bc(b, self.model.bcs)
         return b
 
@@ -225,10 +230,7 @@ def cavity_volume_constraint(solver: NewtonSolver, target: float):
     grad = solver.b.duplicate()
 
     def constraint():
-        with grad.localForm() as local:
-            local.set(0.0)
-        dolfinx.fem.petsc.assemble_vector(grad, model.forms["cavity_gradient"])
-        grad.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        solver.assemble_vector(model.forms["cavity_gradient"], grad)
         return model.cavity_volume() - target, grad, 0.0
 
     return constraint

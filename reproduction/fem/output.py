@@ -14,18 +14,13 @@ from reproduction.fem import compat
 from reproduction.fem.mesh import DE
 
 
-def _fields(model):
-    msh = model.msh
-    P1v = compat.function_space(msh, compat.vector_element(msh, 1))
-    P1 = compat.function_space(msh, compat.scalar_element(msh, 1))
-    DG0 = compat.function_space(msh, compat.scalar_element(msh, 0, family="DG"))
-    return P1v, P1, DG0
-
-
 def write_states(model, path: str, states, modes=()) -> str:
     """Write [(name, W-values)] states (and [(name, W-values)] modes) to `path` (.xdmf). Returns the path."""
     msh, g = model.msh, model.geometry
-    P1v, P1, DG0 = _fields(model)
+    P1v = compat.function_space(msh, compat.vector_element(msh, 1))
+    P1 = compat.function_space(msh, compat.scalar_element(msh, 1))
+    # principal stretches of the current state: in-plane (of C_2D) and the hoop stretch x_1/X_1 (the model's)
+    DG0, stretch = model.stretch_expressions()
     u_out = fem.Function(P1v, name="u")
     phi_out = fem.Function(P1, name="phi")
     layer = fem.Function(DG0, name="layer")
@@ -33,20 +28,14 @@ def write_states(model, path: str, states, modes=()) -> str:
     layer.x.array[model.cell_tags.indices[model.cell_tags.values == DE]] = 1.0
     names = ("stretch_1", "stretch_2", "stretch_hoop")
     stretches = [fem.Function(DG0, name=n) for n in names]
+    exprs = [stretch["in_plane_max"], stretch["in_plane_min"], stretch["hoop"]]
     mode_out = fem.Function(P1v, name="mode")
 
-    # principal stretches of the current state: in-plane eigenvalues of C_2D, and the hoop stretch x_1/X_1
-    C2 = model._F2.T * model._F2
-    tr = ufl.tr(C2)
-    disc = ufl.sqrt(ufl.max_value((C2[0, 0] - C2[1, 1]) ** 2 + 4 * C2[0, 1] ** 2, 0.0))
-    exprs = [compat.expression(ufl.sqrt((tr + disc) / 2), DG0), compat.expression(ufl.sqrt((tr - disc) / 2), DG0),
-             compat.expression(model._hoop, DG0)]
-    X = ufl.SpatialCoordinate(msh)
-    R = ufl.sqrt(X[0] ** 2 + X[1] ** 2)
-    phi_r = model.V * (ufl.min_value(R, g.R_m) - g.R_i) if model.has_potential else None
     phi_expr = None
-    if model.has_potential:
-        phi_expr = compat.expression(phi_r + ufl.split(model.w)[1], P1)
+    if model.has_potential:  # phi = phi_r + phi_inh, phi_r = V̄ (R - R_i) in the DE layer
+        X = ufl.SpatialCoordinate(msh)
+        R = ufl.sqrt(X[0] ** 2 + X[1] ** 2)
+        phi_expr = compat.expression(model.V * (ufl.min_value(R, g.R_m) - g.R_i) + ufl.split(model.w)[1], P1)
 
     saved = model.get_state()
     with compat.xdmf_file(model.comm, path) as f:

@@ -137,7 +137,7 @@ def impedance_imperfection(msh, case: Case, critical: dict, amplitude: float) ->
             u_t[mask] = [np.interp(rk, grid, ut_grid[:, j]) for rk, j in zip(r[mask], cols)]
     outer = np.isclose(R, case.geometry.R_o, atol=1e-9)
     scale = np.max(np.abs(u_r[outer])) if outer.any() else 1.0
-    scale = MPI.COMM_WORLD.allreduce(scale, op=MPI.MAX)
+    scale = msh.comm.allreduce(scale, op=MPI.MAX)
     sign = np.sign(shape.U_r["elastic" if "elastic" in shape.U_r else "de"][-1]) or 1.0
     u_r, u_t = sign * u_r / scale, sign * u_t / scale
     # e_r = (sin theta, cos theta), e_theta = (cos theta, -sin theta) in (X_1, X_2)
@@ -194,7 +194,7 @@ def critical_eigenvector(case: Case, critical: dict, cache: Path | None = None, 
 
     Normalised like `eigen.EigenSolver` (max |u_R| = 1 on the outer surface), signed so that its Legendre
     coefficient c_m > 0.  Cached as a .npy file (serial runs) when `cache` is given."""
-    from reproduction.branch import atomic_write
+    from reproduction.files import atomic_write
 
     if cache is not None and Path(cache).exists() and MPI.COMM_WORLD.size == 1:
         return np.load(cache)
@@ -310,16 +310,10 @@ def fundamental_run(case: Case, path=None, settings=None, quiet=False, max_bifur
     x0 = ramp_voltage(problem, case.V)
     settings = settings or default_settings(case)
     stop_case = _stop(case)
-    found = set()  # stop(point) is asked again after a refused step: count each point once
-
-    def stop(point):
-        if point.data.get("event") == "bifurcation":
-            found.add(id(point))
-        return len(found) >= max_bifurcations or stop_case(point)
-
     rank, size = problem.model.comm.rank, problem.model.comm.size
     branch = Branch.open(path, parameter="P", parameters={"case": case.to_dict(), "fundamental": True},
                          rank=rank, size=size)
+    stop = lambda point: len(branch.events("bifurcation")) >= max_bifurcations or stop_case(point)
     result = continuation.pseudo_arclength(problem, x0, 0.0, settings, branch=branch, stop=stop,
                                            label=f"t^e={case.te} {case.side} fundamental", watch="lambda_bar",
                                            quiet=quiet)
@@ -466,8 +460,7 @@ def instability_report(problem, x: np.ndarray, p: float) -> dict:
         peaks[name] = (size.max(), coords[int(np.argmax(size))], float(np.mean(size > 0.25 * size.max())))
     surface = max(peaks, key=lambda k: peaks[k][0])
     _, where, share = peaks[surface]
-    problem.load(x, p)
-    cells = model.cell_stretches()
+    cells = model.cell_stretches()  # the model holds (x, p) since problem.spectrum
     k = int(np.argmin(cells["in_plane_min"]))
     X = cells["X"][k]
     return {"eigenvalue": lowest.value, "n_unstable": spectrum.n_unstable, "surface": surface,
