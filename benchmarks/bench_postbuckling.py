@@ -20,7 +20,6 @@ The machine's load is printed with the times (other jobs share the two cores).
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import subprocess

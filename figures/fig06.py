@@ -16,7 +16,6 @@ import numpy as np
 from figures import markers
 from figures.output import STORE, results, save_figure, write_scenes, write_table
 from reproduction import paper, pipeline, radial, trace
-from reproduction.scene import PAPER_MODES
 
 NAME = "fig06"
 

@@ -184,6 +184,19 @@ def test_fundamental_state_agrees_with_the_radial_solution(small_bilayer):
     assert np.all(model.w.x.array[elastic_nodes] == 0.0) and phi_dofs.size > elastic_nodes.size
 
 
+def test_xdmf_of_the_shell_has_displacement_potential_and_layers(small_bilayer, tmp_path):
+    """The shared XDMF writer on the quadratic 3D mesh: P2 fields on its own nodes, no in-plane stretches."""
+    from reproduction.fem.output import write_states
+
+    model, _ = small_bilayer
+    path = write_states(model, str(tmp_path / "shell.xdmf"), [("equilibrium", model.get_state())],
+                        modes=[("state as a mode", model.get_state())], degree=2)
+    text = open(path).read()
+    for name in ("u", "phi", "layer", "mode"):
+        assert f'Name="{name}"' in text
+    assert "stretch" not in text and (tmp_path / "shell.h5").stat().st_size > 0
+
+
 # --- detection --------------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def monolayer():

@@ -73,7 +73,7 @@ def test_the_coated_example_is_the_papers_balloon_B_and_reads_the_same(tmp_path,
     context = Context(Store(out / "store"))
     for key in ("fig7-necking-suppressed[passive-coating]", "fig7-survives-snap[passive-coating]"):
         row = next(c for c in CLAIMS if c.key == key).evaluate(context)
-        assert f"t^e=0.95" in row["reproduced_value"]
+        assert "t^e=0.95" in row["reproduced_value"]
     assert answers["stability"]["extension"]["modes"][0]["lambda_i"] is None   # no necking: the claim's finding
     first = answers["stability"]["extension"]["critical"]
     assert f"P̄=0.06, t^e=0.95: m={first['m']} at λ_i={first['lambda_i']:.4f}" in row["reproduced_value"]

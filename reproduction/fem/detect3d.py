@@ -74,8 +74,7 @@ class Sample:
 
     @property
     def n_unstable(self) -> int:
-        n = self.spectrum.n_unstable
-        return int(np.count_nonzero(self.spectrum.values < 0)) if n is None else n
+        return self.spectrum.n_unstable
 
     def summary(self) -> dict:
         d = self.data
@@ -335,10 +334,10 @@ def detect(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | None = N
                 log(f"  bifurcation m = {found['m']} ({found['multiplicity']} eigenvalues) at {load}̄ = "
                     f"{found[load]:.6f}, lambda_i = {found['lambda_i']:.6f}")
                 if xdmf and len(bifurcations) == 1:
-                    from reproduction.fem.output3d import write_xdmf
+                    from reproduction.fem.output import write_states
 
                     modes = [(f"mode_{k}", q.vector) for k, q in enumerate(critical.spectrum.pairs[:found["multiplicity"]])]
-                    write_xdmf(model, xdmf, [("critical", critical.x)], modes)
+                    write_states(model, xdmf, [("critical", critical.x)], modes, degree=2)
                 if len(bifurcations) >= f.max_bifurcations:
                     samples.append(new)
                     status = "bifurcation found"

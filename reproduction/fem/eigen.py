@@ -27,12 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 from mpi4py import MPI
 from scipy.integrate import trapezoid
-from petsc4py import PETSc
 from slepc4py import SLEPc
 
 import dolfinx.fem.petsc
 
 from reproduction.fem.mesh import INNER, OUTER
+from reproduction.fem.newton import mumps_ldlt
 
 MAX_MODE = 40
 # The mode is read on the inner surface instead when it moves that surface this many times more: in thick
@@ -85,20 +85,24 @@ def dominant_mode(c: np.ndarray) -> tuple[int, float]:
     return m, float(e[m] / total) if total > 0 else 0.0
 
 
+def owned_fixed(model, bcs) -> np.ndarray:
+    """Mask of the owned dofs of W that carry a Dirichlet condition in `bcs`."""
+    fixed = np.zeros(model.n_owned, dtype=bool)
+    for bc in bcs:
+        d = bc.dof_indices()[0]
+        fixed[d[d < model.n_owned]] = True
+    return fixed
+
+
 def free_potential_count(model, bcs) -> int:
     """The potential dofs without a Dirichlet condition, over all ranks: the negative eigenvalues that the
     negative definite potential block adds to the inertia of the tangent (Haynsworth)."""
     if not model.has_potential:
         return 0
     _, to_W = model.W.sub(1).collapse()
-    n_owned = model.n_owned
     phi = np.asarray(to_W)
-    phi = phi[phi < n_owned]
-    fixed = np.zeros(n_owned, dtype=bool)
-    for bc in bcs:
-        d = bc.dof_indices()[0]
-        fixed[d[d < n_owned]] = True
-    return model.comm.allreduce(int(np.count_nonzero(~fixed[phi])), op=MPI.SUM)
+    phi = phi[phi < model.n_owned]
+    return model.comm.allreduce(int(np.count_nonzero(~owned_fixed(model, bcs)[phi])), op=MPI.SUM)
 
 
 @dataclass
@@ -146,25 +150,23 @@ def inverse_subspace(V: np.ndarray, mass, rayleigh, solve, deflate, dot, track: 
     return RitzPairs(theta, V, max_iterations, False)
 
 
-class EigenSolver:
-    """SLEPc shift-and-invert for the eigenvalues of K nearest to `target` (default 0)."""
+class ShiftInvertSolver:
+    """SLEPc shift-and-invert for the `nev` eigenvalues of K x = lambda M x nearest a small negative `shift`: K the
+    model's tangent, M its displacement mass, both under `bcs`; MUMPS LDL^T factorises K - shift M and its inertia
+    counts the eigenvalues below the shift (`negative_pivots`).  The axisymmetric and the 3D solvers differ only in
+    what they deflate and how they read an eigenvector."""
 
-    def __init__(self, model, nev: int = 6, shift: float = -1e-3, tol: float = 1e-10, deflate: bool = True):
-        """deflate=False keeps Newton's pin instead of deflating the translation (only to show the spurious
-        eigenvalue the pin brings, see the module docstring)."""
-        self.model, self.nev, self.deflate = model, nev, deflate
+    def __init__(self, model, bcs, nev: int, shift: float, tol: float, prefix: str, metis: bool = False):
+        self.model, self.nev, self.bcs = model, nev, bcs
         forms = model.forms
         self.K = dolfinx.fem.petsc.create_matrix(forms["tangent"])
-        self.bcs = model.bcs_free_translation if deflate else model.bcs
-        self.M = dolfinx.fem.petsc.assemble_matrix(forms["mass"], bcs=self.bcs, diagonal=0.0)
+        self.M = dolfinx.fem.petsc.assemble_matrix(forms["mass"], bcs=bcs, diagonal=0.0)
         self.M.assemble()
-        self.n_free_potential = self._count_free_potential()
         eps = SLEPc.EPS().create(model.comm)
         eps.setOperators(self.K, self.M)
         eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
         eps.setDimensions(nev, max(2 * nev + 1, nev + 15))
         eps.setTarget(shift)
-        self.translation = model.translation_vector()
         eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
         eps.setTolerances(tol, 200)
         st = eps.getST()
@@ -172,38 +174,53 @@ class EigenSolver:
         st.setShift(shift)
         ksp = st.getKSP()
         ksp.setType("preonly")
-        pc = ksp.getPC()
-        pc.setType("cholesky")
-        pc.setFactorSolverType("mumps")
-        eps.setOptionsPrefix("balloon_eigen_")
-        opts = PETSc.Options()
-        opts["balloon_eigen_st_mat_mumps_icntl_13"] = 1  # no ScaLAPACK root: inertia is then available in parallel
-        opts["balloon_eigen_st_mat_mumps_icntl_24"] = 1  # null-pivot detection
+        mumps_ldlt(ksp.getPC(), f"{prefix}st_", metis=metis)
+        eps.setOptionsPrefix(prefix)
         eps.setFromOptions()
         self.eps = eps
-
-    def _count_free_potential(self) -> int:
-        return free_potential_count(self.model, self.bcs)
 
     def assemble(self) -> None:
         self.K.zeroEntries()
         dolfinx.fem.petsc.assemble_matrix(self.K, self.model.forms["tangent"], bcs=self.bcs)
         self.K.assemble()
 
+    def eigensolve(self, deflation: list) -> list:
+        """Assemble K at the model's current state and solve, in the complement of `deflation` (M-orthogonal);
+        the converged (value, PETSc vector) pairs."""
+        self.assemble()
+        self.eps.setOperators(self.K, self.M)  # K changed in place: SLEPc must be told
+        if deflation:
+            self.eps.setDeflationSpace(deflation)  # SLEPc discards it after each solve
+        self.eps.solve()
+        out = []
+        for i in range(self.eps.getConverged()):
+            vr = self.K.createVecRight()
+            out.append((self.eps.getEigenpair(i, vr).real, vr))
+        return out
+
+    def negative_pivots(self) -> int:
+        F = self.eps.getST().getKSP().getPC().getFactorMatrix()
+        return int(F.getInertia()[0])
+
+
+class EigenSolver(ShiftInvertSolver):
+    """The axisymmetric model's eigenvalues nearest to 0, the translation deflated, each eigenvector's mode read."""
+
+    def __init__(self, model, nev: int = 6, shift: float = -1e-3, tol: float = 1e-10, deflate: bool = True):
+        """deflate=False keeps Newton's pin instead of deflating the translation (only to show the spurious
+        eigenvalue the pin brings, see the module docstring)."""
+        self.deflate = deflate
+        super().__init__(model, model.bcs_free_translation if deflate else model.bcs, nev, shift, tol,
+                         "balloon_eigen_")
+        self.n_free_potential = free_potential_count(model, self.bcs)
+        self.translation = model.translation_vector()
+
     def solve(self) -> Spectrum:
         """Eigenpairs of the tangent at the model's current state (assembled here)."""
         start = time.perf_counter()
-        self.assemble()
-        eps, model = self.eps, self.model
-        eps.setOperators(self.K, self.M)  # K changed in place: SLEPc must be told
-        if self.deflate:
-            eps.setDeflationSpace([self.translation])  # SLEPc discards it after each solve
-        eps.solve()
-        n_conv = eps.getConverged()
-        vr = self.K.createVecRight()
+        model = self.model
         pairs = []
-        for i in range(n_conv):
-            lam = eps.getEigenpair(i, vr).real
+        for lam, vr in self.eigensolve([self.translation] if self.deflate else []):
             vec = vr.getArray().copy()  # M-orthogonal to the translation already
             theta, uR = model.radial_profile(vec, OUTER)
             theta_i, uR_i = model.radial_profile(vec, INNER)
@@ -217,10 +234,4 @@ class EigenSolver:
             m, share = dominant_mode(c)
             pairs.append(Eigenpair(float(lam), m, share, vec, c))
         pairs.sort(key=lambda p: p.value)
-        n_neg = self._negative_pivots()
-        return Spectrum(pairs, n_neg - self.n_free_potential, time.perf_counter() - start)
-
-    def _negative_pivots(self) -> int:
-        F = self.eps.getST().getKSP().getPC().getFactorMatrix()
-        n_neg, _, _ = F.getInertia()
-        return int(n_neg)
+        return Spectrum(pairs, self.negative_pivots() - self.n_free_potential, time.perf_counter() - start)

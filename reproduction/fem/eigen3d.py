@@ -25,13 +25,13 @@ from dataclasses import dataclass
 import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
-from slepc4py import SLEPc
 
-import dolfinx.fem.petsc
 from dolfinx import fem
 
 from reproduction import harmonics
-from reproduction.fem import compat, linear3d
+from reproduction.errors import InputError
+from reproduction.fem import compat
+from reproduction.fem.eigen import ShiftInvertSolver, owned_fixed
 from reproduction.fem.mesh import OUTER
 
 MAX_DEGREE = 12
@@ -51,7 +51,7 @@ class ShellPair:
 @dataclass
 class ShellSpectrum:
     pairs: list  # ShellPair, by increasing value
-    n_unstable: int | None  # eigenvalues below the shift (MUMPS inertia)
+    n_unstable: int  # eigenvalues below the shift (MUMPS inertia)
     seconds: float
 
     @property
@@ -98,72 +98,35 @@ class OuterSurfaceHarmonics:
         return float(np.sqrt(self.model.comm.allreduce(float(r @ r), op=MPI.SUM) / self.n_nodes))
 
 
-class ShellEigenSolver:
-    """SLEPc shift-and-invert for the `nev` eigenvalues of K nearest to a small negative shift."""
+class ShellEigenSolver(ShiftInvertSolver):
+    """The shell model's `nev` eigenvalues nearest to a small negative shift, the rigid motions deflated, each
+    eigenvector's spherical-harmonic degree read."""
 
     def __init__(self, model, nev: int = 30, shift: float = -1e-3, tol: float = 1e-8, solver: str = "direct",
                  prefix: str = "shell_eigen_"):
-        self.model, self.nev, self.solver = model, nev, solver
-        forms = model.forms
-        self.bcs = model.bcs_free_rigid
-        self.K = dolfinx.fem.petsc.create_matrix(forms["tangent"])
-        self.M = dolfinx.fem.petsc.assemble_matrix(forms["mass"], bcs=self.bcs, diagonal=0.0)
-        self.M.assemble()
+        if solver != "direct":
+            raise InputError(f"3D eigenvalues with the {solver!r} linear solver: shift-and-invert factorises "
+                             "K - sigma M, so the detection needs fem.solver = 'direct'")
+        super().__init__(model, model.bcs_free_rigid, nev, shift, tol, prefix, metis=True)
         self.n_negative_blocks = self._count_negative_blocks()
         self.harmonics = OuterSurfaceHarmonics(model)
-        eps = SLEPc.EPS().create(model.comm)
-        eps.setOperators(self.K, self.M)
-        eps.setProblemType(SLEPc.EPS.ProblemType.GHEP)
-        eps.setDimensions(nev, max(2 * nev + 1, nev + 15))
-        eps.setTarget(shift)
-        eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
-        eps.setTolerances(tol, 200)
-        st = eps.getST()
-        st.setType(SLEPc.ST.Type.SINVERT)
-        st.setShift(shift)
-        ksp = st.getKSP()
-        eps.setOptionsPrefix(prefix)
-        if solver == "direct":
-            ksp.setType("preonly")
-            linear3d.mumps_ldlt(ksp.getPC(), f"{prefix}st_")
-        else:
-            raise NotImplementedError
-        eps.setFromOptions()
-        self.eps = eps
 
     def _count_negative_blocks(self) -> int:
         """Free potential dofs plus pressure dofs (owned, over the ranks): the negative pivots of the blocks that
         carry no mass."""
         model = self.model
-        n = model.n_owned
-        fixed = np.zeros(n, dtype=bool)
-        for bc in self.bcs:
-            d = bc.dof_indices()[0]
-            fixed[d[d < n]] = True
+        fixed = owned_fixed(model, self.bcs)
         count = 0
         for name in ("phi", "p"):
             dofs = model.field_dofs(name)
-            dofs = dofs[dofs < n]
-            count += int(np.count_nonzero(~fixed[dofs]))
+            count += int(np.count_nonzero(~fixed[dofs[dofs < model.n_owned]]))
         return model.comm.allreduce(count, op=MPI.SUM)
-
-    def assemble(self) -> None:
-        self.K.zeroEntries()
-        dolfinx.fem.petsc.assemble_matrix(self.K, self.model.forms["tangent"], bcs=self.bcs)
-        self.K.assemble()
 
     def solve(self) -> ShellSpectrum:
         """Eigenpairs of the tangent at the model's current state (an equilibrium), by increasing value."""
         start = time.perf_counter()
-        self.assemble()
-        eps = self.eps
-        eps.setOperators(self.K, self.M)
-        eps.setDeflationSpace(self.model.rigid_vectors())  # SLEPc discards it after each solve
-        eps.solve()
-        vr = self.K.createVecRight()
         pairs = []
-        for i in range(eps.getConverged()):
-            lam = eps.getEigenpair(i, vr).real
+        for lam, vr in self.eigensolve(self.model.rigid_vectors()):
             vec = vr.getArray().copy()
             local = self._local(vr)
             scale = self.harmonics.rms(local)
@@ -175,11 +138,7 @@ class ShellEigenSolver:
             radial = self.harmonics.radial_share(local)
             pairs.append(ShellPair(float(lam), degree if radial >= 0.5 else TANGENTIAL, share, radial, vec, c))
         pairs.sort(key=lambda p: p.value)
-        n_unstable = None
-        if self.solver == "direct":
-            F = eps.getST().getKSP().getPC().getFactorMatrix()
-            n_unstable = int(F.getInertia()[0]) - self.n_negative_blocks
-        return ShellSpectrum(pairs, n_unstable, time.perf_counter() - start)
+        return ShellSpectrum(pairs, self.negative_pivots() - self.n_negative_blocks, time.perf_counter() - start)
 
     def _local(self, vec: PETSc.Vec) -> np.ndarray:
         """Owned and ghost values of a W-vector (the ghosts read from their owners)."""

@@ -8,7 +8,7 @@
   advice for saddle-point problems, PCFIELDSPLIT): the displacement block by algebraic multigrid (GAMG) with
   the six rigid motions as its near-null space, the block of the potential and pressures (negative definite)
   by GAMG on its own diagonal block, the Schur complement approximated by PETSc's "selfp".  No factorisation,
-  hence no inertia count: the detection then reads stability from the computed eigenvalues alone.
+  hence no inertia count, and no shift-and-invert: the 3D detection refuses it (`eigen3d`).
 """
 
 from __future__ import annotations
@@ -17,20 +17,11 @@ import numpy as np
 from petsc4py import PETSc
 
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.fem.newton import mumps_ldlt
 
 SOLVERS = ("direct", "iterative")
 REFRESH_ITERATIONS = 8  # GMRES iterations with stale factors beyond which the next tangent is refactorised
 LINEAR_RTOL = 1e-10  # of the Krylov solves inside Newton (quadratic convergence needs an accurate step)
-
-
-def mumps_ldlt(pc, prefix: str) -> None:
-    """PC: MUMPS LDL^T with METIS ordering, null-pivot detection, inertia available in parallel."""
-    pc.setType("cholesky")
-    pc.setFactorSolverType("mumps")
-    opts = PETSc.Options()
-    opts[f"{prefix}mat_mumps_icntl_7"] = 5  # METIS
-    opts[f"{prefix}mat_mumps_icntl_13"] = 1  # no ScaLAPACK root: inertia in parallel
-    opts[f"{prefix}mat_mumps_icntl_24"] = 1  # null-pivot detection
 
 
 def configure(ksp, kind: str, model, prefix: str) -> None:
@@ -43,7 +34,7 @@ def configure(ksp, kind: str, model, prefix: str) -> None:
     ksp.setGMRESRestart(200 if kind == "iterative" else 50)
     pc = ksp.getPC()
     if kind == "direct":
-        mumps_ldlt(pc, prefix)
+        mumps_ldlt(pc, prefix, metis=True)
     else:
         _fieldsplit(ksp, model, prefix)
     ksp.setFromOptions()

@@ -127,6 +127,7 @@ class BalloonModel(LoadedModel):
             u, phi_inh = ufl.split(self.w)
         else:
             u, phi_inh = self.w, None
+        self.phi_inh = phi_inh  # the unknown part of the potential (phi = V̄ (R - R_i) + phi_inh), or None
 
         # --- kinematics: F = diag(F_2D, x_1/X_1), the shared constitutive law of `constitutive` -------------
         X = ufl.SpatialCoordinate(msh)

@@ -96,6 +96,7 @@ class ShellModel(LoadedModel):
         self._field_index = {name: k for k, name in enumerate(names)}
         fields = dict(zip(names, ufl.split(self.w) if mixed else [self.w]))
         u, phi_inh = fields["u"], fields.get("phi")
+        self.phi_inh = phi_inh  # the unknown part of the potential (phi = V̄ (R - R_i) + phi_inh), or None
         pressure = {tag: fields.get(f"p{tag}") for tag in (DE, ELASTIC)}
 
         # --- kinematics and energy: the shared constitutive law -----------------------------------------

@@ -42,18 +42,17 @@ class NewtonReport:
     seconds: float = 0.0
 
 
-def _mumps(ksp, prefix: str) -> None:
-    """preonly + MUMPS LDL^T: the tangent is symmetric (the second derivative of the energy, the Dirichlet rows
-    and columns zeroed alike), so the symmetric factorisation serves Newton and gives the inertia for free."""
-    ksp.setType("preonly")
-    pc = ksp.getPC()
+def mumps_ldlt(pc, prefix: str, metis: bool = False) -> None:
+    """PC: MUMPS LDL^T.  Every tangent here is symmetric (the second derivative of an energy, the Dirichlet rows
+    and columns zeroed alike), so the symmetric factorisation serves and gives the inertia for free.  METIS
+    ordering for the 3D meshes; MUMPS's own choice otherwise."""
     pc.setType("cholesky")
     pc.setFactorSolverType("mumps")
-    ksp.setOptionsPrefix(prefix)
     opts = PETSc.Options()
+    if metis:
+        opts[f"{prefix}mat_mumps_icntl_7"] = 5
     opts[f"{prefix}mat_mumps_icntl_13"] = 1  # no ScaLAPACK root: the inertia is then available in parallel
     opts[f"{prefix}mat_mumps_icntl_24"] = 1  # null-pivot detection (PETSc's MatGetInertia requires it)
-    ksp.setFromOptions()
 
 
 class NewtonSolver:
@@ -65,7 +64,10 @@ class NewtonSolver:
         self.dw = self.A.createVecRight()
         self.ksp = PETSc.KSP().create(model.comm)
         self.ksp.setOperators(self.A)
-        _mumps(self.ksp, "balloon_newton_")
+        self.ksp.setType("preonly")
+        self.ksp.setOptionsPrefix("balloon_newton_")
+        mumps_ldlt(self.ksp.getPC(), "balloon_newton_")
+        self.ksp.setFromOptions()
         self.x = compat.petsc_vector(model.w)
         self.timings = {"assemble": 0.0, "solve": 0.0, "iterations": 0}
         self.assemblies = 0
