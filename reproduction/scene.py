@@ -37,6 +37,8 @@ CONTROLS = ("P", "V", "Q", "gas", "volume")
 #: The loads that hold the cavity (pressure, a fixed amount of gas, a prescribed volume) and the electrodes
 #: (voltage, charge): a loading path steps one of them and holds one of the other kind (reproduction.controls).
 MECHANICAL_CONTROLS = ("P", "gas", "volume")
+#: The controls whose stability the finite-element branches can count besides pressure and voltage control.
+COUNTED_CONTROLS = ("Q", "gas", "volume")
 ELECTRICAL_CONTROLS = ("V", "Q")
 ASKS = ("fundamental", "limit_points", "stability", "fem", "postbuckling")
 SIDES = ("compression", "extension", "both")
@@ -421,7 +423,9 @@ class PostbucklingSettings:
     (λ_i < lambda_i_min) or the poles touch (gap < pole_gap_min R_o; the model has no contact).
     ds, ds_min, ds_max: arclength steps in the mean-displacement metric plus P̄.  workers: how many processes
     compute independent branches side by side (at most the cores; 1: one after the other); not a part of any
-    result."""
+    result.  controls: beyond the paper, the unstable directions under these controls ("Q" charge for voltage,
+    "gas" with a reservoir v̄_res = `reservoir`, or "volume" for pressure) are counted too at every point of a
+    branch (the same states; `fem/controls.py`), in columns n_unstable_Q, n_unstable_gas, n_unstable_volume."""
 
     method: str = "imperfect"
     delta_A: float = 1e-5
@@ -437,9 +441,21 @@ class PostbucklingSettings:
     lambda_i_min: float = 0.01
     pole_gap_min: float = 0.02
     workers: int = 2
+    controls: tuple[str, ...] = ()
+    reservoir: float = 0.0
 
     def __post_init__(self) -> None:
         _choice("post-buckling method", self.method, POSTBUCKLING_METHODS)
+        controls = (self.controls,) if isinstance(self.controls, str) else tuple(self.controls)
+        for control in controls:
+            _choice("control counted along the branches", control, COUNTED_CONTROLS)
+        if "gas" in controls and "volume" in controls:
+            raise InputError("gas and volume control both hold the cavity: count one of them per scene")
+        object.__setattr__(self, "controls", tuple(dict.fromkeys(controls)))
+        reservoir = _number("reservoir volume v̄_res", self.reservoir)
+        if reservoir < 0.0 or (reservoir != 0.0 and "gas" not in controls):
+            raise InputError(f"reservoir v̄_res = {reservoir}: a reservoir (>= 0) goes with the gas control count")
+        object.__setattr__(self, "reservoir", reservoir)
         _choice("imperfection signs", self.signs, SIGNS)
         _choice("imperfection shape", self.shape, IMPERFECTION_SHAPES)
         delta = _number("delta_A", self.delta_A)
@@ -501,12 +517,18 @@ class Scene:
             raise InputError("a voltage needs a DE layer: t^d = 1 is the elastic monolayer, set V̄ = 0 and control P")
         if "postbuckling" in self.asks and self.loading.control != "P":
             raise InputError("post-buckling branches are followed in P̄ (Section 5.3): the loading control must be P")
+        counted = self.postbuckling.controls
+        if "Q" in counted and not self.has_electric_field:
+            raise InputError("a charge-control count needs a DE layer and a voltage (V̄ != 0)")
+        if "gas" in counted and self.loading.side != "extension":
+            raise InputError("a gas cannot pull: the gas-control count needs P̄ >= 0, the extension side")
         ld = self.loading
         if not self.geometry.has_de_layer and (ld.charge != 0.0 or ld.control == "Q" or ld.breakdown is not None):
             raise InputError("a charge or a breakdown field needs a DE layer: t^d = 1 is the elastic monolayer")
         if self.needs_finite_elements and (ld.control not in ("P", "V") or ld.electrical != "V"):
-            raise InputError("the finite-element model holds the pressure and the voltage only (charge, gas and "
-                             "volume control in the finite elements are not built yet)")
+            raise InputError("the finite-element paths are followed in P̄ or V̄ (a path that steps the charge, the gas "
+                             "amount or the volume is not built); the stability under those controls is counted "
+                             "along a post-buckling branch with postbuckling.controls")
 
     # --- which physics is present -------------------------------------------------------------
     @property

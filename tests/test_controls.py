@@ -211,7 +211,7 @@ def test_pipeline_answers_carry_every_load():
     (lambda: Loading(Q=float("nan")), "number"),
     (lambda: Loading(control="gas", gas_amount=float("inf")), "finite"),
     (lambda: Scene(Geometry(1.0, 0.8), loading=Loading(control="Q")), "needs a DE layer"),
-    (lambda: Scene(DE, loading=Loading(control="Q"), asks=("fem",)), "not built yet"),
+    (lambda: Scene(DE, loading=Loading(control="Q"), asks=("fem",)), "is not built"),
     (lambda: controls.equilibria(Loading(control="gas", V=0.1), DE, GENT), "needs the load"),
     (lambda: controls.loading_path(Loading(control="gas"), DE, GENT, "compression"), "runs on the side"),
 ])

@@ -40,7 +40,7 @@ from mpi4py import MPI
 import dolfinx.fem.petsc
 
 from reproduction.errors import ConvergenceError, InputError
-from reproduction.fem import compat
+from reproduction.fem import compat, controls
 from reproduction.fem.mesh import INNER, OUTER
 
 LEGENDRE_COLUMNS = 8
@@ -61,15 +61,18 @@ class BalloonProblem:
 
     track: how many of the lowest eigenvalues the continuation sees (its step control); nev: how many eigenpairs
     SLEPc computes (default max(4, 2 track)); the spectrum, and n_unstable with it, is computed at every point
-    when either is set.  sign: the sign of the branch (of delta A or of the null vector), recorded as A_signed."""
+    when either is set.  sign: the sign of the branch (of delta A or of the null vector), recorded as A_signed.
+    holds: controls among "Q", "gas", "volume" (reservoir: v̄_res of gas control) whose unstable counts are
+    recorded too, as n_unstable_Q, ... (`fem.controls`)."""
 
     def __init__(self, model, parameter: str = "P", newton=None, track: int = 2, nev: int | None = None,
-                 sign: float | None = None):
+                 sign: float | None = None, holds=(), reservoir: float = 0.0):
         from reproduction.fem.newton import NewtonSolver
 
         if parameter not in ("P", "V"):
             raise InputError(f"continuation parameter {parameter!r}: expected 'P' or 'V'")
         self.model, self.parameter, self.sign = model, parameter, sign
+        self.holds, self.reservoir = tuple(holds), float(reservoir)
         self.newton = newton or NewtonSolver(model)
         self.track, self.nev = track, nev or max(4, 2 * track)
         self.inertia = bool(track or nev)
@@ -175,6 +178,8 @@ class BalloonProblem:
 
         model = self.model
         stability = {"n_unstable": self.stability(x, p)[1]} if self.inertia else {}
+        for hold in self.holds:  # the same state under charge, gas or volume control (fem/controls.py)
+            stability[f"n_unstable_{hold}"] = controls.unstable_count(self, x, p, (hold,), self.reservoir)
         self.load(x, p)
         model.remove_translation()  # A and u_R refer to the state with int rho u_2 dX = 0
         lo, hi = model.inner_stretches()
@@ -273,9 +278,8 @@ class BalloonProblem:
         loads, last = self.model.loads, self._ritz
         if last is not None and last[1] == loads and np.array_equal(last[0], x):
             return last[2], last[3]
-        factored = (self._factored is not None and self._factored[1:] == (loads, self.newton.assemblies)
-                    and np.array_equal(self._factored[0], x))
-        inertia = self._inertia() if factored else None
+        factored = self._holds_factorisation(x)
+        inertia = self.unstable_from_factorisation() if factored else None
         answer = self._from_factorisation(last, inertia) if self.track and factored and last is not None else None
         if answer is None:
             spectrum = self.spectrum(x, p)
@@ -284,7 +288,17 @@ class BalloonProblem:
         self._ritz = (np.array(x, copy=True), loads) + answer
         return answer[0], answer[1]
 
-    def _inertia(self) -> int:
+    def _holds_factorisation(self, x) -> bool:
+        """Whether the Newton KSP holds the tangent of state x at the model's current loads factorised."""
+        return (self._factored is not None and self._factored[1:] == (self.model.loads, self.newton.assemblies)
+                and np.array_equal(self._factored[0], x))
+
+    def solver_at(self, x, p):
+        """`jacobian_solve` for the tangent at (x, p), factorised only if the KSP does not hold it already."""
+        self.load(x, p)
+        return self.jacobian_solve if self._holds_factorisation(x) else self.jacobian(x, p)
+
+    def unstable_from_factorisation(self) -> int:
         """The negative eigenvalues of the factorised tangent on the pinned complement of the translation (the
         same count as on any complement, docs/fem.md): the negative pivots less those of the potential block."""
         from reproduction.fem.eigen import free_potential_count

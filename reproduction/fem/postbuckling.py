@@ -103,8 +103,9 @@ def stop_rule(scene) -> Callable:
 def path_parts(scene, side: str) -> dict:
     """What determines the steps of every continuation of this scene and side (not the stopping rules)."""
     pb = scene.postbuckling
+    counted = {"controls": list(pb.controls), "reservoir": pb.reservoir} if pb.controls else {}  # extra columns
     return {**scene.part("geometry", "material"), "V": scene.loading.V, "side": side, "mesh": scene.fem.mesh,
-            "K": scene.fem.K, "steps": {"ds": pb.ds, "ds_min": pb.ds_min, "ds_max": pb.ds_max}}
+            "K": scene.fem.K, "steps": {"ds": pb.ds, "ds_min": pb.ds_min, "ds_max": pb.ds_max}, **counted}
 
 
 def _check(scene, side: str) -> None:
@@ -137,7 +138,8 @@ def problem_for(scene, side: str, critical: dict | None = None, delta: float = 0
         else:
             imperfections.field(model, vector, delta)
         model.refresh_reference()  # the surfaces and the cavity of the perturbed section
-    return BalloonProblem(model, "P", track=track, sign=sign)
+    pb = scene.postbuckling
+    return BalloonProblem(model, "P", track=track, sign=sign, holds=pb.controls, reservoir=pb.reservoir)
 
 
 def _loaded(problem, V: float, quiet: bool = True) -> np.ndarray:

@@ -1,0 +1,169 @@
+"""Stability under charge, gas and volume control in the finite elements (fem/controls.py, docs/incremental.md §10).
+
+The Schur complements of the bordered tangents are derivatives along the load path (the module docstring):
+checked against the radially symmetric solution at one state, and their sign changes, which move an unstable
+direction out of the count, against the limit points of each control along a continued fundamental branch.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+pytest.importorskip("dolfinx", reason="the finite elements need Debian's python3-dolfinx")
+pytestmark = pytest.mark.fem
+
+from reproduction import continuation, radial  # noqa: E402
+from reproduction.errors import InputError  # noqa: E402
+from reproduction.fem import controls  # noqa: E402
+from reproduction.fem.continuation_problem import BalloonProblem, ramp  # noqa: E402
+from reproduction.fem.mesh import Density  # noqa: E402
+from reproduction.fem.model import BalloonModel, ModelOptions  # noqa: E402
+from reproduction.scene import Geometry, Material  # noqa: E402
+
+BILAYER = Geometry(0.9, 0.9)
+MAT = Material(mu_ratio=10.0)
+SMALL = Density(arc=32, per_thickness=20.0)
+
+
+def _derivative(f, x, h=1e-6):
+    return (f(x + h) - f(x - h)) / (2 * h)
+
+
+@pytest.fixture(scope="module")
+def inflated_bilayer():
+    """The bilayer on the small mesh at V̄ = 0.3, P̄ = 0.05 (model, problem, lambda_bar)."""
+    model = BalloonModel(BILAYER, MAT, ModelOptions(mesh=SMALL))
+    problem = BalloonProblem(model, "P", track=0)
+    ramp(problem, "V", 0.3)
+    ramp(problem, "P", 0.05)
+    return model, problem, model.mean_inner_stretch()
+
+
+def test_schur_complements_are_the_derivatives_along_the_radial_path(inflated_bilayer):
+    """S_volume = -dv_cav/dP̄, S_gas = -(v_cav + v_res)/P̄ - dv_cav/dP̄ (V̄ held) and S_charge = -dq/dV̄ (P̄ held),
+    q = 4 pi (R_m - R_i) Q̄, against the radial solution at the same mean stretch (2% on the small mesh, as the
+    continuation's tangent in tests/test_fem_model.py)."""
+    model, problem, lam = inflated_bilayer
+    g, V, P = BILAYER, 0.3, 0.05
+    x = problem.state()
+    dP_dlam = _derivative(lambda l: radial.pressure(l, V, g, MAT), lam)
+    dv_dP = 4 * math.pi * g.R_i**3 * lam**2 / dP_dlam
+    assert controls.schur_complement(problem, x, P, ("volume",))[0, 0] == pytest.approx(-dv_dP, rel=2e-2)
+    reservoir = 2.0
+    v_gas = model.cavity_volume() + 4 * math.pi / 3 * reservoir
+    S_gas = controls.schur_complement(problem, x, P, ("gas",), reservoir)[0, 0]
+    assert S_gas == pytest.approx(-v_gas / P - dv_dP, rel=2e-2)
+    # charge: Q̄ = V̄ q(lambda) along P̄(lambda, V̄) = P̄ held
+    dlam_dV = -_derivative(lambda v: radial.pressure(lam, v, g, MAT), V) / dP_dlam
+    dQ_dV = radial.charge_per_voltage(lam, g) + V * _derivative(lambda l: radial.charge_per_voltage(l, g), lam) * dlam_dV
+    q_scale = 4 * math.pi * (g.R_m - g.R_i)
+    assert controls.charge_of(model) == pytest.approx(q_scale * V * radial.charge_per_voltage(lam, g), rel=2e-3)
+    S_Q = controls.schur_complement(problem, x, P, ("Q",))[0, 0]
+    assert S_Q == pytest.approx(-q_scale * dQ_dV, rel=2e-2)
+    # a stable state stays stable under every control (all three complements negative here)
+    assert S_gas < 0 and S_Q < 0
+    assert [controls.unstable_count(problem, x, P, hold, reservoir) for hold in ((), ("Q",), ("gas",), ("volume",),
+                                                                                   ("gas", "Q"))] == [0] * 5
+
+
+def test_bad_controls_are_input_errors(inflated_bilayer):
+    model, problem, _ = inflated_bilayer
+    x = problem.state()
+    with pytest.raises(InputError, match="knows"):
+        controls.unstable_count(problem, x, 0.05, ("charge",))
+    with pytest.raises(InputError, match="one of them"):
+        controls.unstable_count(problem, x, 0.05, ("gas", "volume"))
+    with pytest.raises(InputError, match="positive pressure"):
+        controls.unstable_count(problem, x, -0.05, ("gas",))
+
+
+def test_pressure_maximum_is_unstable_under_pressure_and_stable_under_volume_control():
+    """The DE monolayer t^d = 0.9 at V̄ = 0.3, continued in P̄ through its pressure maximum: past it the pressure
+    count gains the m = 0 direction and the volume count never does (the same states); the gas count (a reservoir
+    v̄_res = 10) gains it only past the maximum of the gas amount P̄ (v̄_cav + v̄_res), a little further on."""
+    g, mat, V, reservoir = Geometry(0.9, 1.0), Material(), 0.3, 10.0
+    model = BalloonModel(g, mat, ModelOptions(mesh="coarse"))
+    ramp(BalloonProblem(model, "P", track=0), "V", V)
+    ramp(BalloonProblem(model, "P", track=0), "P", 0.02)
+    problem = BalloonProblem(model, "P", track=0, nev=4, holds=("volume", "gas"), reservoir=reservoir)
+    fold = radial.pressure_limit_points(V, g, mat, lambda_range=(1.0, 2.0))[0].lambda_i
+    gas = lambda l: radial.pressure(l, V, g, mat) * ((l * g.R_i) ** 3 + reservoir)
+    gas_fold = brentq(lambda l: _derivative(gas, l), fold, fold + 0.3)
+    assert 0.1 < gas_fold - fold < 0.2  # 0.142
+    s = continuation.Settings(ds=0.03, ds_max=0.05, direction=1, max_steps=80)
+    result = continuation.pseudo_arclength(problem, problem.state(), 0.02, s, quiet=True,
+                                           stop=lambda pt: pt.data["lambda_bar"] > gas_fold + 0.08)
+    lam = result.branch.column("lambda_bar")
+    n, n_vol, n_gas = (result.branch.column(c) for c in ("n_unstable", "n_unstable_volume", "n_unstable_gas"))
+    m0 = (lam > fold + 0.01).astype(int)                  # the m = 0 direction under pressure control
+    clear = (np.abs(lam - fold) > 0.01) & (np.abs(lam - gas_fold) > 0.01)
+    assert np.any(clear & (lam < fold)) and np.any(clear & (lam > fold) & (lam < gas_fold)) and np.any(lam > gas_fold + 0.01)
+    assert np.all(n[clear] >= m0[clear])
+    assert np.all(n_vol[clear] == n[clear] - m0[clear])
+    assert np.all(n_gas[clear] == n[clear] - m0[clear] + (lam[clear] > gas_fold))
+
+
+def test_voltage_maximum_is_unstable_under_voltage_and_stable_under_charge_control():
+    """The DE monolayer t^d = 0.9 at P̄ = 0, continued in V̄ through its voltage maximum (radial: lambda_i =
+    1.300699): past it the voltage count gains the m = 0 direction and the charge count does not, while the
+    necking (m = 1, a property of the state, 2e-4 earlier) stays in both."""
+    g, mat = Geometry(0.9, 1.0), Material()
+    model = BalloonModel(g, mat, ModelOptions(mesh="coarse"))
+    ramp(BalloonProblem(model, "V", track=0), "V", 0.3)
+    problem = BalloonProblem(model, "V", track=0, nev=4, holds=("Q",))
+    fold = radial.voltage_limit_points(0.0, g, mat, lambda_range=(1.0, 2.0))[0].lambda_i
+    s = continuation.Settings(ds=0.03, ds_max=0.05, direction=1, max_steps=80)
+    result = continuation.pseudo_arclength(problem, problem.state(), 0.3, s, quiet=True,
+                                           stop=lambda pt: pt.data["lambda_bar"] > fold + 0.15)
+    lam = result.branch.column("lambda_bar")
+    n, n_Q = result.branch.column("n_unstable"), result.branch.column("n_unstable_Q")
+    clear = np.abs(lam - fold) > 0.01
+    assert np.any(clear & (lam < fold)) and np.any(clear & (lam > fold))
+    past = (lam[clear] > fold).astype(int)
+    assert np.all(n[clear] >= 2 * past)                    # m = 0 and the necking past the maximum
+    assert np.all(n_Q[clear] == n[clear] - past)
+
+
+def test_the_necked_branch_is_unstable_under_pressure_and_stable_under_charge_control(tmp_path):
+    """Liang & Cai (2015, a membrane) find the bifurcated shapes unstable under pressure or voltage control and
+    stable under charge or gas-mass control.  The DE monolayer t^d = 0.9 of Fig. 12 (V̄ = 0.3, both signs of
+    delta A, coarse mesh): past the necking (|A| > 0.005) every point has one unstable direction under P̄ and V̄
+    and none when the charge replaces the voltage; with the gas (no reservoir) replacing the pressure the necked
+    shape is stable at first and unstable from |A| about 0.02-0.03 on (found: so a thick wall keeps Liang & Cai's
+    charge statement, and their gas statement only near the bifurcation)."""
+    from pathlib import Path
+
+    from reproduction import paper, pipeline
+    from reproduction.branch import Branch
+    from reproduction.store import Store
+
+    scene = paper.postbuckling_scene(1.0, side="extension", mesh="coarse", controls=("Q", "gas"))
+    answer = pipeline.run(scene, Store(tmp_path))["postbuckling"]["extension"]
+    assert answer["m"] == 1 and len(answer["branches"]) == 2
+    for run in answer["branches"]:
+        branch = Branch.load(Path(run["csv"]).with_suffix(""))
+        A = np.abs(branch.column("A"))
+        necked = A > 0.005
+        assert necked.sum() >= 10 and A.max() > 0.25
+        n, n_Q, n_gas = (branch.column(c)[necked] for c in ("n_unstable", "n_unstable_Q", "n_unstable_gas"))
+        assert np.all(n == 1) and np.all(n_Q == 0)
+        assert np.all(n_gas[A[necked] < 0.015] == 0) and np.all(n_gas[A[necked] > 0.05] == 1)
+
+
+def test_counted_controls_are_checked_in_the_scene():
+    from reproduction import paper
+    from reproduction.scene import PostbucklingSettings
+
+    with pytest.raises(InputError, match="unknown control"):
+        PostbucklingSettings(controls=("charge",))
+    with pytest.raises(InputError, match="count one of them"):
+        PostbucklingSettings(controls=("gas", "volume"))
+    with pytest.raises(InputError, match="goes with the gas"):
+        PostbucklingSettings(reservoir=2.0)
+    with pytest.raises(InputError, match="cannot pull"):
+        paper.postbuckling_scene(0.9, side="compression", controls=("gas",))
+    with pytest.raises(InputError, match="needs a DE layer and a voltage"):
+        paper.postbuckling_scene(0.9, side="compression", controls=("Q",)).replace(loading={"V": 0.0})
+    assert PostbucklingSettings(controls=["Q", "Q", "volume"]).controls == ("Q", "volume")
