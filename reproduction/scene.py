@@ -526,9 +526,10 @@ class Scene:
         if not self.geometry.has_de_layer and (ld.charge != 0.0 or ld.control == "Q" or ld.breakdown is not None):
             raise InputError("a charge or a breakdown field needs a DE layer: t^d = 1 is the elastic monolayer")
         if self.needs_finite_elements and (ld.control not in ("P", "V") or ld.electrical != "V"):
-            raise InputError("the finite-element paths are followed in P̄ or V̄ (a path that steps the charge, the gas "
-                             "amount or the volume is not built); the stability under those controls is counted "
-                             "along a post-buckling branch with postbuckling.controls")
+            raise InputError("the finite-element detection follows a path in P̄ or V̄ (its detection along a path that "
+                             "steps the charge, the gas amount or the volume is not built: such a path is "
+                             "fem.controlled_problem, and the stability under those controls is counted along a "
+                             "post-buckling branch with postbuckling.controls)")
 
     # --- which physics is present -------------------------------------------------------------
     @property

@@ -5,7 +5,11 @@ checked against the radially symmetric solution at one state, and their sign cha
 direction out of the count, against the limit points of each control along a continued fundamental branch.
 """
 
+import json
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -167,3 +171,104 @@ def test_counted_controls_are_checked_in_the_scene():
     with pytest.raises(InputError, match="needs a DE layer and a voltage"):
         paper.postbuckling_scene(0.9, side="compression", controls=("Q",)).replace(loading={"V": 0.0})
     assert PostbucklingSettings(controls=["Q", "Q", "volume"]).controls == ("Q", "volume")
+
+
+# --- paths that step the charge, the gas amount or the volume (fem/controlled_problem.py) ------------------------
+def _controlled_path(control, stop_at, V=0.0, reservoir=0.0, ds_max=0.05):
+    """The DE monolayer t^d = 0.9 on the coarse mesh, V̄ ramped first (gas, volume), continued in the control's
+    parameter from the state reached until lambda_bar passes `stop_at`."""
+    from reproduction.fem.controlled_problem import ControlledProblem
+
+    g, mat = Geometry(0.9, 1.0), Material()
+    model = BalloonModel(g, mat, ModelOptions(mesh="coarse"))
+    if V:
+        ramp(BalloonProblem(model, "P", track=0), "V", V)
+    problem = ControlledProblem(BalloonProblem(model, "P", track=0, nev=4), control, reservoir)
+    s = continuation.Settings(ds=0.02, ds_max=ds_max, direction=1, max_steps=120)
+    result = continuation.pseudo_arclength(problem, problem.state(), problem.parameter_value(), s, quiet=True,
+                                           stop=lambda pt: pt.data["lambda_bar"] > stop_at)
+    assert result.status == "stopped"
+    return g, mat, result.branch
+
+
+def test_charge_controlled_path_passes_the_voltage_maximum_without_a_fold():
+    """Q̄ rises monotonically through the voltage maximum (radial: V̄ = 0.688821 at lambda_i = 1.300699), which
+    the path meets as a maximum of the freed V̄, and past it the charge count stays one below the voltage count.
+    (Just past the maximum the monolayer has several unstable modes m >= 1, the necking first, under either
+    control; further on the coarse mesh's path leaves the fundamental branch among them, so it stops at 1.31.)"""
+    g, mat, branch = _controlled_path("Q", 1.31, ds_max=0.05)
+    lam, V, Q = branch.column("lambda_bar"), branch.column("V"), branch.column("p")
+    assert branch.events("fold") == [] and np.all(np.diff(Q) > 0)
+    peak = radial.voltage_limit_points(0.0, g, mat, lambda_range=(1.0, 2.0))[0]
+    assert V.max() == pytest.approx(peak.V, rel=2e-3)   # the coarse mesh (Fig. 12's P̄_c is 1e-3 off on it)
+    assert np.max(np.abs(Q - V * radial.charge_per_voltage(lam, g))) < 2e-3 * Q.max()
+    assert np.max(np.abs(V - np.array([radial.voltage(l, 0.0, g, mat) for l in lam]))) < 2e-3
+    n, n_Q = branch.column("n_unstable"), branch.column("n_unstable_Q")
+    clear = np.abs(lam - peak.lambda_i) > 0.005
+    past = (lam[clear] > peak.lambda_i).astype(int)
+    assert np.all(n_Q[clear] == n[clear] - past) and np.any(past)
+
+
+@pytest.fixture(scope="module")
+def volume_path():
+    return _controlled_path("volume", 1.55, V=0.3)
+
+
+def test_volume_controlled_path_passes_the_pressure_maximum_stably(volume_path):
+    """At V̄ = 0.3 the prescribed volume carries the balloon through the pressure maximum (radial: P̄ = 0.105858 at
+    lambda_i = 1.405260) with no fold and no unstable direction, where pressure control has one."""
+    g, mat, branch = volume_path
+    lam, P = branch.column("lambda_bar"), branch.column("P")
+    assert branch.events("fold") == [] and np.all(np.diff(branch.column("p")) > 0)
+    peak = radial.pressure_limit_points(0.3, g, mat, lambda_range=(1.0, 2.0))[0]
+    assert P.max() == pytest.approx(peak.P, rel=2e-3)
+    assert np.max(np.abs(P - np.array([radial.pressure(l, 0.3, g, mat) for l in lam]))) < 2e-3
+    assert np.all(branch.column("n_unstable_volume") == 0)
+    assert np.all(branch.column("n_unstable")[lam > peak.lambda_i + 0.01] == 1)
+
+
+def test_gas_controlled_path_folds_at_the_largest_gas_amount():
+    """With a reservoir v̄_res = 10 at V̄ = 0.3 the gas amount n̄ = P̄ (v̄_cav + v̄_res) has its maximum 0.142 past the
+    pressure maximum (radial): the gas-controlled path folds there (the snap-through of gas control), stable before
+    under gas control and unstable after."""
+    reservoir = 10.0
+    g, mat, branch = _controlled_path("gas", 1.65, V=0.3, reservoir=reservoir)
+    gas = lambda l: radial.pressure(l, 0.3, g, mat) * ((l * g.R_i) ** 3 + reservoir)
+    fold = brentq(lambda l: _derivative(gas, l), 1.41, 1.7)
+    folds = branch.events("fold")
+    lam, n_gas = branch.column("lambda_bar"), branch.column("n_unstable_gas")
+    k = branch.points.index(folds[0])           # the fold is flagged at the first point past it
+    assert len(folds) == 1 and lam[k - 1] - 0.005 < fold < lam[k] + 0.005
+    assert branch.column("p").max() == pytest.approx(gas(fold), rel=3e-3)
+    assert np.all(n_gas[lam < fold - 0.01] == 0) and np.all(n_gas[lam > fold + 0.03] >= 1)
+
+
+MPI_VOLUME_PATH = """
+import json
+from mpi4py import MPI
+from reproduction import continuation
+from reproduction.fem.continuation_problem import BalloonProblem, ramp
+from reproduction.fem.controlled_problem import ControlledProblem
+from reproduction.fem.model import BalloonModel, ModelOptions
+from reproduction.scene import Geometry, Material
+model = BalloonModel(Geometry(0.9, 1.0), Material(), ModelOptions(mesh="coarse"), MPI.COMM_WORLD)
+ramp(BalloonProblem(model, "P", track=0), "V", 0.3)
+problem = ControlledProblem(BalloonProblem(model, "P", track=0, nev=4), "volume")
+s = continuation.Settings(ds=0.02, ds_max=0.05, direction=1, max_steps=120)
+r = continuation.pseudo_arclength(problem, problem.state(), problem.parameter_value(), s, quiet=True,
+                                  stop=lambda pt: pt.data["lambda_bar"] > 1.55)
+if MPI.COMM_WORLD.rank == 0:
+    print(json.dumps({"P": r.branch.column("P").tolist(), "n": r.branch.column("n_unstable_volume").tolist()}))
+"""
+
+
+def test_volume_controlled_path_is_the_same_on_two_ranks(volume_path):
+    """The freed load lives on rank 0 and the border's dot products reduce over the ranks: the same path."""
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMP_NUM_THREADS="1")
+    done = subprocess.run(["mpirun", "-n", "2", sys.executable, "-c", MPI_VOLUME_PATH], capture_output=True,
+                          text=True, timeout=600, env=env)
+    assert done.returncode == 0, done.stderr[-2000:]
+    data = json.loads([line for line in done.stdout.splitlines() if line.startswith("{")][0])
+    _, _, branch = volume_path
+    assert len(data["P"]) == len(branch) and data["n"] == branch.column("n_unstable_volume").tolist()
+    assert np.max(np.abs(np.array(data["P"]) - branch.column("P"))) < 1e-9

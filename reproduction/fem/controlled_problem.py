@@ -1,0 +1,153 @@
+"""A finite-element path that steps the charge, the gas amount or the cavity volume (docs/incremental.md §10).
+
+Under pressure or voltage control the continuation's parameter is a load of the model (`BalloonProblem`).  Under
+the other controls the load the control frees becomes an unknown and one scalar equation joins the residual:
+
+* charge (parameter Q̄, P̄ held): V̄ is free, G = q(w, V̄) - 4 pi (R_m - R_i) Q̄ with q = -dPi/dV̄ the electrode's
+  charge (`fem.controls.charge_of`);
+* gas (parameter n̄, the amount P̄ (v̄_cav + v̄_res), V̄ held): P̄ is free, G = P̄ (v_cav + v_res) - (4 pi/3) n̄
+  (the true volumes of the model, the scene's in units of 4 pi R_o³ / 3; this form stays regular at n̄ = P̄ = 0);
+* volume (parameter v̄, V̄ held): P̄ is free, G = v_cav - (4 pi/3) v̄.
+
+x = (w, s), s the freed load, held by rank 0 (under MPI the other ranks hold their owned entries of w only).  The
+Jacobian [[K, b], [a^T, c]] (b = dR/ds: the border of `fem.controls`; a = dG/dw; c = dG/ds) is solved by block
+elimination with the factorisation of K the base problem makes (two solves), so the continuation engine needs
+no change.  The metric weighs s zero: a step is the mean displacement and the parameter, as for the base
+problem.  Each point records the freed load, the control's parameter and `n_unstable_<control>`, the unstable
+directions under the control (`fem.controls.unstable_count`), beside `n_unstable` under pressure and voltage.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from mpi4py import MPI
+
+from reproduction.errors import InputError
+from reproduction.fem import compat, controls
+
+#: control -> (the load it frees, the name of its parameter)
+FREED = {"Q": ("V", "Q"), "gas": ("P", "gas_amount"), "volume": ("P", "volume")}
+VOLUME_UNIT = 4 * math.pi / 3  # the scene's volumes and gas amounts are in units of 4 pi R_o³ / 3
+
+
+class ControlledProblem:
+    """F(x, p) = (R(w; loads), G(w, s; p)) for `control` in "Q", "gas", "volume" over a `BalloonProblem` `base`
+    whose model holds the fixed load (module docstring); `reservoir`: v̄_res of gas control."""
+
+    def __init__(self, base, control: str, reservoir: float = 0.0):
+        if control not in FREED:
+            raise InputError(f"control {control!r}: a controlled finite-element path steps one of {', '.join(FREED)}")
+        if control == "Q" and not base.model.has_potential:
+            raise InputError("charge control needs the potential unknowns (a DE layer and a voltage)")
+        self.control, self.reservoir = control, float(reservoir)
+        self.freed, self.parameter = FREED[control]
+        self.base = base.with_parameter(self.freed)
+        self.model = self.base.model
+        comm = self.model.comm
+        self.root = comm.rank == 0
+        self.charge_scale = 4 * math.pi * (self.model.geometry.R_m - self.model.geometry.R_i)
+
+    # --- state ------------------------------------------------------------------------------------------------
+    def split(self, x) -> tuple[np.ndarray, float]:
+        """(w, s): the model's owned entries and the freed load (from rank 0)."""
+        x = np.asarray(x, dtype=float)
+        n = self.model.n_owned
+        s = self.model.comm.bcast(float(x[n]) if self.root else None, root=0)
+        return x[:n], s
+
+    def join(self, w, s: float) -> np.ndarray:
+        return np.append(w, s) if self.root else np.array(w, dtype=float)
+
+    def state(self) -> np.ndarray:
+        """The model's current state and freed load as x."""
+        return self.join(self.model.get_state(), self.base.p)
+
+    def parameter_value(self) -> float:
+        """The control's parameter at the model's current state (Q̄, n̄ or v̄)."""
+        m = self.model
+        if self.control == "Q":
+            return controls.charge_of(m) / self.charge_scale
+        volume = m.cavity_volume()
+        if self.control == "gas":
+            return float(m.P.value) * (volume + VOLUME_UNIT * self.reservoir) / VOLUME_UNIT
+        return volume / VOLUME_UNIT
+
+    def load(self, x, p) -> None:
+        w, s = self.split(x)
+        self.base.load(w, s)
+
+    # --- the control's equation ---------------------------------------------------------------------------
+    def _equation(self, p: float) -> float:
+        """G at the model's current state for the parameter value p."""
+        m = self.model
+        if self.control == "Q":
+            return controls.charge_of(m) - self.charge_scale * p
+        volume = m.cavity_volume()
+        if self.control == "gas":
+            return float(m.P.value) * (volume + VOLUME_UNIT * self.reservoir) - VOLUME_UNIT * p
+        return volume - VOLUME_UNIT * p
+
+    def _cavity_gradient(self) -> np.ndarray:
+        newton, m = self.base.newton, self.model
+        v = newton.assemble_vector(m.forms["cavity_gradient"], newton.b.duplicate())
+        compat.set_bc(v, m.bcs)
+        return v.getArray().copy()
+
+    def _border(self) -> tuple[np.ndarray, np.ndarray, float]:
+        """(b = dR/ds, a = dG/dw, c = dG/ds) at the model's current state."""
+        m = self.model
+        if self.control == "Q":
+            b = self.base.newton.parameter_derivative("V", self.base.newton.b.duplicate()).getArray().copy()
+            return b, -b, -controls.capacitance_term(m)     # dq/dw = -d²Pi/dV dw = -b, dq/dV̄ = -Pi_VV
+        g = self._cavity_gradient()
+        if self.control == "gas":
+            return -g, float(m.P.value) * g, m.cavity_volume() + VOLUME_UNIT * self.reservoir
+        return -g, g, 0.0
+
+    # --- the continuation's interface ---------------------------------------------------------------------
+    def residual(self, x, p):
+        w, s = self.split(x)
+        r = self.base.residual(w, s)
+        return self.join(r, self._equation(p))
+
+    def residual_norm(self, r) -> float:
+        return math.sqrt(self.model.comm.allreduce(float(np.dot(r, r)), op=MPI.SUM))
+
+    def dF_dp(self, x, p):
+        w, _ = self.split(x)
+        dG = -self.charge_scale if self.control == "Q" else -VOLUME_UNIT
+        return self.join(np.zeros_like(w), dG)
+
+    def jacobian(self, x, p):
+        w, s = self.split(x)
+        solve_K = self.base.jacobian(w, s)
+        b, a, c = self._border()
+        z_b = solve_K([b])[0]
+        comm = self.model.comm
+        dot = lambda u, v: comm.allreduce(float(np.dot(u, v)), op=MPI.SUM)
+        schur = c - dot(a, z_b)
+        if schur == 0.0:
+            raise InputError(f"the bordered tangent of {self.control} control is singular at this state")
+
+        def solve(vectors):
+            out = []
+            for r in vectors:
+                r_w, r_s = self.split(r)
+                z = solve_K([r_w])[0]
+                y_s = (r_s - dot(a, z)) / schur
+                out.append(self.join(z - z_b * y_s, y_s))
+            return out
+
+        return solve
+
+    def inner(self, a, b) -> float:
+        return self.base.inner(self.split(a)[0], self.split(b)[0])
+
+    def observables(self, x, p) -> dict:
+        w, s = self.split(x)
+        out = self.base.observables(w, s)
+        out[self.parameter] = float(p)
+        out[f"n_unstable_{self.control}"] = controls.unstable_count(self.base, w, s, (self.control,), self.reservoir)
+        return out
