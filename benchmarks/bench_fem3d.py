@@ -152,8 +152,10 @@ def _worker_rows(level: str, solver: str, ranks: int, te: float = 1.0) -> dict |
 
 def scaling_rows(levels) -> list[dict]:
     rows = []
-    runs = [(level, "direct", n) for level in levels for n in (1, 2)] + [("coarse-x2", "direct", 2),
-                                                                        ("coarse", "iterative", 1)]
+    # strong scaling: each level on 1 and 2 ranks, both solvers; weak scaling: coarse on 1 rank against
+    # coarse-x2 (twice the DOFs) on 2
+    runs = ([(level, solver, n) for level in levels for solver in ("direct", "iterative") for n in (1, 2)]
+            + [("coarse-x2", solver, 2) for solver in ("direct", "iterative")])
     for level, solver, n in runs:
         row = _worker_rows(level, solver, n)
         if row is None:

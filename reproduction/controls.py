@@ -22,6 +22,8 @@ of the stepped load: the independent check of the derivation (tests/test_control
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import dataclasses
 from dataclasses import dataclass
 
@@ -131,9 +133,15 @@ def _slope(loading, geometry, material, n):
 def limit_stretches(loading: Loading, geometry: Geometry, material: Material, lo: float, hi: float,
                     n: int = radial.DEFAULT_QUADRATURE) -> np.ndarray:
     """Every λ_i in (lo, hi) where the stepped load is stationary (including where V̄^2 < 0), sorted."""
+    return np.array(_limit_stretches(loading, geometry, material, float(lo), float(hi), n))
+
+
+@lru_cache(maxsize=1024)
+def _limit_stretches(loading, geometry, material, lo, hi, n) -> tuple:
+    """Kept: the limit points and the snap target of a scene scan the same stepped load (the arguments are frozen)."""
     if loading.control == "volume":
-        return np.array([])  # v̄_cav = (λ_i R_i)^3 is monotone
-    return radial.stationary_points(_slope(loading, geometry, material, n), lo, hi)
+        return ()  # v̄_cav = (λ_i R_i)^3 is monotone
+    return tuple(radial.stationary_points(_slope(loading, geometry, material, n), lo, hi).tolist())
 
 
 def roots(f, loading: Loading, geometry: Geometry, material: Material, lo: float, hi: float,

@@ -314,7 +314,8 @@ def critical_coating(td: float, mu_ratio: float, P: float, electrical: str, stor
 def fem_parts(scene: Scene, side: str) -> dict:
     ld = scene.loading
     return {"geometry": scene.part("geometry")["geometry"], "material": scene.part("material")["material"],
-            "path": {"control": ld.control, "fixed": ld.fixed, "side": side, "lambda_range": ld.lambda_range},
+            "path": {"control": ld.control, "fixed": ld.fixed, "side": side, "lambda_range": ld.lambda_range,
+                     **({"reservoir": ld.reservoir} if ld.control == "gas" else {})},
             "fem": scene.part("fem")["fem"]}
 
 

@@ -525,11 +525,13 @@ class Scene:
         ld = self.loading
         if not self.geometry.has_de_layer and (ld.charge != 0.0 or ld.control == "Q" or ld.breakdown is not None):
             raise InputError("a charge or a breakdown field needs a DE layer: t^d = 1 is the elastic monolayer")
-        if self.needs_finite_elements and (ld.control not in ("P", "V") or ld.electrical != "V"):
-            raise InputError("the finite-element detection follows a path in P̄ or V̄ (its detection along a path that "
-                             "steps the charge, the gas amount or the volume is not built: such a path is "
-                             "fem.controlled_problem, and the stability under those controls is counted along a "
-                             "post-buckling branch with postbuckling.controls)")
+        controlled = ld.control in ("Q", "gas", "volume") and ld.Q is None and ld.gas_amount is None \
+            and ld.volume is None
+        if self.needs_finite_elements and not ((ld.control in ("P", "V") and ld.electrical == "V")
+                                               or (controlled and self.fem.model == "axisymmetric")):
+            raise InputError("the finite-element detection steps P̄ at fixed V̄, V̄ at fixed P̄, and (axisymmetric "
+                             "model) Q̄ at fixed P̄ or the gas amount or the volume at fixed V̄: a path at a held "
+                             "charge, gas amount or volume is not built")
 
     # --- which physics is present -------------------------------------------------------------
     @property

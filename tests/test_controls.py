@@ -9,7 +9,7 @@ from scipy.optimize import brentq
 
 from reproduction import controls, pipeline, radial
 from reproduction.errors import InputError
-from reproduction.scene import Geometry, Loading, Material, Scene, StabilitySettings
+from reproduction.scene import FemSettings, Geometry, Loading, Material, Scene, StabilitySettings
 
 GENT = Material()
 DE = Geometry(0.9, 1.0)
@@ -211,7 +211,8 @@ def test_pipeline_answers_carry_every_load():
     (lambda: Loading(Q=float("nan")), "number"),
     (lambda: Loading(control="gas", gas_amount=float("inf")), "finite"),
     (lambda: Scene(Geometry(1.0, 0.8), loading=Loading(control="Q")), "needs a DE layer"),
-    (lambda: Scene(DE, loading=Loading(control="Q"), asks=("fem",)), "is not built"),
+    (lambda: Scene(DE, loading=Loading(control="P", Q=0.2), asks=("fem",)), "is not built"),
+    (lambda: Scene(DE, loading=Loading(control="Q"), asks=("fem",), fem=FemSettings(model="3d")), "is not built"),
     (lambda: controls.equilibria(Loading(control="gas", V=0.1), DE, GENT), "needs the load"),
     (lambda: controls.loading_path(Loading(control="gas"), DE, GENT, "compression"), "runs on the side"),
 ])

@@ -184,6 +184,25 @@ def test_fundamental_state_agrees_with_the_radial_solution(small_bilayer):
     assert np.all(model.w.x.array[elastic_nodes] == 0.0) and phi_dofs.size > elastic_nodes.size
 
 
+def test_iterative_solver_agrees_with_the_direct_one(small_bilayer):
+    """fem.solver = "iterative" (GMRES, Schur field split, GAMG on the displacement block with the rigid motions
+    as its near-null space) solves the tangent at a loaded state as MUMPS does, to its tolerance."""
+    from reproduction.fem import linear3d
+    from reproduction.fem.problem3d import ShellProblem
+
+    model, problem = small_bilayer
+    x, p = problem.state(), problem.p
+    rhs = problem.dF_dp(x, p)
+    direct = problem.jacobian(x, p)([rhs])[0]
+    iterative = ShellProblem(model, "P", solver="iterative")
+    solved = iterative.jacobian(x, p)([rhs])[0]
+    its = iterative.newton.ksp.getIterationNumber()
+    assert 0 < its < 400
+    error = math.sqrt(model.comm.allreduce(float(np.dot(solved - direct, solved - direct))))
+    size = math.sqrt(model.comm.allreduce(float(np.dot(direct, direct))))
+    assert error < 1e3 * linear3d.ITERATIVE_RTOL * size
+
+
 def test_xdmf_of_the_shell_has_displacement_potential_and_layers(small_bilayer, tmp_path):
     """The shared XDMF writer on the quadratic 3D mesh: P2 fields on its own nodes, no in-plane stretches."""
     from reproduction.fem.output import write_states

@@ -272,3 +272,23 @@ def test_volume_controlled_path_is_the_same_on_two_ranks(volume_path):
     _, _, branch = volume_path
     assert len(data["P"]) == len(branch) and data["n"] == branch.column("n_unstable_volume").tolist()
     assert np.max(np.abs(np.array(data["P"]) - branch.column("P"))) < 1e-9
+
+
+def test_detection_along_a_charge_controlled_path_finds_the_necking_of_the_voltage_path():
+    """The DE monolayer t^d = 0.9 at P̄ = 0: stepping the charge visits the states the voltage path visits, so
+    the finite-element detection (SLEPc's m >= 1 eigenvalues, which a control does not change) finds the same
+    first bifurcation, the necking m = 1, at the same state; the charge path has no fold there, and the normal form,
+    whose second-order correction a control changes, is not claimed."""
+    from reproduction import pipeline
+    from reproduction.scene import FemSettings, Loading, Scene
+
+    base = Scene(Geometry(0.9, 1.0), Material(), Loading(control="V", side="extension"), asks=("fem",),
+                 fem=FemSettings(mesh="coarse"))
+    by_voltage = pipeline.fem(base)["extension"]
+    by_charge = pipeline.fem(base.replace(loading={"control": "Q"}))["extension"]
+    v, q = by_voltage["first"], by_charge["first"]
+    assert v["m"] == q["m"] == 1 and by_charge["status"] == "bifurcation found"
+    assert q["lambda_i"] == pytest.approx(v["lambda_i"], abs=1e-5)
+    assert q["V"] == pytest.approx(v["V"], abs=1e-6) and q["P"] == pytest.approx(0.0, abs=1e-9)
+    assert q["Q"] > 0 and q["kind"] is None and "not computed" in q["normal_form"]["reason"]
+    assert by_charge["folds"] == []

@@ -106,6 +106,22 @@ class ControlledProblem:
             return -g, float(m.P.value) * g, m.cavity_volume() + VOLUME_UNIT * self.reservoir
         return -g, g, 0.0
 
+    # --- what the detection reads --------------------------------------------------------------------------
+    @property
+    def counts(self) -> dict:
+        return self.base.counts
+
+    @property
+    def seconds(self) -> dict:
+        return self.base.seconds
+
+    def spectrum(self, x, p):
+        """The eigenpairs of K at (w, s), P̄ and V̄ held.  Those of m >= 1 are also the control's: a control borders
+        K along m = 0 only (the cavity volume and the electrode charge do not change to first order along P_m,
+        m >= 1, docs/incremental.md §10); the m = 0 stability under the control is the count's."""
+        w, s = self.split(x)
+        return self.base.spectrum(w, s)
+
     # --- the continuation's interface ---------------------------------------------------------------------
     def residual(self, x, p):
         w, s = self.split(x)

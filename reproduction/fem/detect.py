@@ -5,7 +5,11 @@ Independent of the impedance method: only the model, the continuation and SLEPc 
 The path.  The model (`continuation_problem.BalloonProblem`) is followed by the project's one continuation engine,
 `reproduction.continuation.pseudo_arclength`, in the load the scene's loading controls: P̄ at fixed V̄
 (control "P"; V̄ is first ramped at P̄ = 0) or V̄ at fixed P̄ (control "V"; P̄ first ramped at V̄ = 0).  The
-arclength passes the snap-through folds of either load.  The path ends where the mean inner stretch
+arclength passes the snap-through folds of either load.  Beyond the paper, the charge Q̄ at fixed P̄, the gas
+amount n̄ or the cavity volume v̄ at fixed V̄ (controls "Q", "gas", "volume", from zero charge or gas or the
+load-free volume: `fem.controlled_problem`); a control changes the stability along m = 0 only, so there the modes'
+test functions are m >= 1 only, the folds are the stepped load's (bracketed by the continuation) and no normal
+form is claimed (its second-order correction has m = 0 content, which the control changes).  The path ends where the mean inner stretch
 lambda_bar = (V_cav/V_cav(0))^(1/3) leaves the stretch window (`loading.lambda_range`, else the range the
 material allows), after `fem.max_bifurcations` bifurcations, or where it leaves the fundamental branch.
 
@@ -53,22 +57,36 @@ def stretch_window(scene) -> tuple[float, float]:
     return radial.stretch_range(scene.geometry, scene.material, scene.loading.lambda_range)
 
 
+#: control -> the load it holds along a controlled path (`fem.controlled_problem`): the charge is stepped at fixed
+#: P̄, the gas amount and the volume at fixed V̄
+CONTROLLED = {"Q": "P", "gas": "V", "volume": "V"}
+
+
 def _check(scene, side: str) -> None:
     ld = scene.loading
     if scene.fem.model != "axisymmetric":
         raise InputError(f"fem.model = {scene.fem.model!r}: the axisymmetric detection does not do the 3D model")
-    if ld.control not in ("P", "V") or any(getattr(ld, k, None) is not None for k in ("Q", "gas_amount", "volume")):
-        raise InputError(f"control {ld.control!r}: the finite-element detection follows a pressure- or "
-                         "voltage-controlled path (no charge, gas or volume control in the model)")
+    stepped_from_zero = ld.control in CONTROLLED and all(getattr(ld, k, None) is None
+                                                         for k in ("Q", "gas_amount", "volume"))
+    if not stepped_from_zero and (ld.control not in ("P", "V") or any(getattr(ld, k, None) is not None
+                                                                      for k in ("Q", "gas_amount", "volume"))):
+        raise InputError(f"control {ld.control!r} with the held loads given: the finite-element detection steps P̄ "
+                         "at fixed V̄, V̄ at fixed P̄, Q̄ at fixed P̄, or the gas amount or the volume at fixed V̄ "
+                         "(a held charge, gas amount or volume is not built)")
     if side not in ("compression", "extension"):
         raise InputError(f"side {side!r}: expected compression or extension")
-    if ld.control == "V" and side != "extension":
-        raise InputError("a voltage-controlled path only inflates: side must be extension")
+    if ld.control in ("V", "Q", "gas") and side != "extension":
+        raise InputError(f"a path that steps {ld.control} only inflates: side must be extension")
 
 
-def modes_event(problem) -> continuation.Event:
-    """The test functions of the detection: {m: the eigenvalue of mode m nearest zero} at each point."""
-    return continuation.Event("mode", lambda x, p: problem.spectrum(x, p).by_mode(), LOCATE_TOL, NEAR_MISS)
+def modes_event(problem, with_m0: bool = True) -> continuation.Event:
+    """The test functions of the detection: {m: the eigenvalue of mode m nearest zero} at each point (without
+    m = 0 on a controlled path, where the eigenvalue of K for m = 0 is not the control's stability: its folds
+    are the continuation's)."""
+    def values(x, p):
+        return {m: v for m, v in problem.spectrum(x, p).by_mode().items() if with_m0 or m != 0}
+
+    return continuation.Event("mode", values, LOCATE_TOL, NEAR_MISS)
 
 
 def classify(found: continuation.Located, problem, direction: float, forms=None) -> dict:
@@ -85,10 +103,23 @@ def classify(found: continuation.Located, problem, direction: float, forms=None)
     if m == 0:
         return {**out, "dload_sign_change": bool(found.turned)}
     pair = min((q for q in problem.spectrum(found.x, found.p).pairs if q.mode == m), key=lambda q: abs(q.value))
+    out.update(m=m, purity=pair.purity, imperfect=imperfect(found))
+    if hasattr(problem, "control"):  # a controlled path: its stepped load, and no normal form (docstring)
+        reason = (f"not computed under {problem.control} control: the second-order correction has m = 0 content, "
+                  "which the control changes (the bordered solve is not built)")
+        return {**out, problem.control: float(found.p), "kind": None, "normal_form": {"reason": reason}}
     vector = pair.vector * np.sign(pair.legendre[m])  # c_m > 0: the sign of a +delta A imperfection
     form = normal_form.koiter(problem, found.x, found.p, vector, direction, forms)
-    return {**out, "m": m, "purity": pair.purity, "imperfect": imperfect(found), "kind": form["kind"],
-            "normal_form": form}
+    return {**out, "kind": form["kind"], "normal_form": form}
+
+
+def _bracketed_fold(branch, point, load: str) -> dict:
+    """A fold of a controlled path's stepped load, between the point flagged and the one before it."""
+    before = branch.points[branch.points.index(point) - 1]
+    d = point.data
+    return {"P": float(d["P"]), "V": float(d["V"]), load: float(max(point.p, before.p, key=abs)),
+            "lambda_i": float(d["lambda_bar"]), "located_as": "bracketed",
+            "lambda_i_bracket": [float(before.data["lambda_bar"]), float(d["lambda_bar"])]}
 
 
 def imperfect(found: continuation.Located) -> bool:
@@ -115,7 +146,8 @@ def detect(scene, side: str, log=None, xdmf: str | None = None, comm=MPI.COMM_WO
     path = fundamental(scene, side, log, comm, mesh, quiet)
     problem, result, modes, (lo, hi) = path.problem, path.result, path.modes, path.window
     model, f, load = problem.model, scene.fem, scene.loading.control
-    other, fixed = ("V", scene.loading.V) if load == "P" else ("P", scene.loading.P)
+    other, fixed = held_load(scene)
+    controlled = load in CONTROLLED
     folds, bifurcations, first = [], [], None
     forms = None
     for event in result.located:  # in the order met along the path
@@ -128,20 +160,25 @@ def detect(scene, side: str, log=None, xdmf: str | None = None, comm=MPI.COMM_WO
 
             forms = NormalForm(model)
         heading = float(np.sign(result.branch[event.index].data["tangent_p"]))
-        found = classify(event, problem, heading, forms)
+        found = classify(event, problem, heading, None if controlled else forms)
         (folds if event.label == "0" else bifurcations).append(found)
         if event.label != "0" and first is None:
             first = event
-        kind = f"bifurcation m = {event.label} ({found['kind']})" if event.label != "0" else "fold"
+        kind = (f"bifurcation m = {event.label} ({found['kind'] or 'kind not computed under this control'})"
+                if event.label != "0" else "fold")
         log(f"  {kind} at {load}̄ = {found[load]:.8f}, lambda_i = {found['lambda_i']:.6f}"
             + ("" if found["sign_change"] else f" (near miss, gap {found['eigenvalue_gap']:.3g})"))
+    if controlled:  # the folds of the stepped load: where the continuation's dp/ds changed sign
+        folds = [_bracketed_fold(result.branch, pt, load) for pt in result.branch.events("fold")
+                 if lo <= pt.data["lambda_bar"] <= hi]
     status = _status(result, bifurcations, f.max_bifurcations, lo, hi, load)
     if xdmf and first is not None:
         from reproduction.fem.output import write_states
 
         pair = min((q for q in problem.spectrum(first.x, first.p).pairs if q.mode == int(first.label)),
                    key=lambda q: abs(q.value))
-        write_states(model, xdmf, [("critical", first.x)], modes=[(f"mode_{first.label}", pair.vector)])
+        state = problem.split(first.x)[0] if controlled else first.x
+        write_states(model, xdmf, [("critical", state)], modes=[(f"mode_{first.label}", pair.vector)])
     seconds = time.perf_counter() - start
     counts = problem.counts
     out = {"geometry": scene.part("geometry")["geometry"], "material": scene.part("material")["material"],
@@ -174,22 +211,27 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
     ramped first) until the stretch window ends or the bifurcations `detect` looks for are found (`log(text)`
     takes the set-up line; `quiet`: no progress lines)."""
     from reproduction.fem.continuation_problem import BalloonProblem, model_for, ramp
+    from reproduction.fem.controlled_problem import ControlledProblem
 
     _check(scene, side)
     ld, f = scene.loading, scene.fem
     load = ld.control
     start = time.perf_counter()
     model = model_for(scene, comm, mesh)
-    problem = BalloonProblem(model, load, track=0, nev=f.nev)
+    other, fixed = held_load(scene)
+    problem = BalloonProblem(model, load if load in ("P", "V") else other, track=0, nev=f.nev)
     log(f"detect: {model.n_dofs} DOFs, mesh {f.mesh if mesh is None else mesh}, set up in "
         f"{time.perf_counter() - start:.1f} s")
     # the fixed load first, at zero of the stepped one
-    other, fixed = ("V", ld.V) if load == "P" else ("P", ld.P)
     if fixed != 0.0:
         ramp(problem, other, fixed)
+    x0, p0 = problem.state(), 0.0
+    if load in CONTROLLED:   # the freed load joins the unknowns; the path starts at the state reached
+        problem = ControlledProblem(problem, load, ld.reservoir)
+        x0, p0 = problem.state(), problem.parameter_value()
     lo, hi = stretch_window(scene)
     direction = -1 if side == "compression" else 1
-    modes = modes_event(problem)
+    modes = modes_event(problem, with_m0=load not in CONTROLLED)
 
     def bifurcation(event) -> bool:
         return event.label != "0" and lo <= event.data["lambda_bar"] <= hi
@@ -203,9 +245,16 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
 
     settings = continuation.Settings(ds=f.ds, ds_min=f.ds_min, ds_max=f.ds_max, direction=direction,
                                      max_steps=f.max_steps)
-    result = continuation.pseudo_arclength(problem, problem.state(), 0.0, settings, stop=stop, events=[modes],
+    result = continuation.pseudo_arclength(problem, x0, p0, settings, stop=stop, events=[modes],
                                            label=f"detect {side}", watch="lambda_bar", quiet=quiet)
     return Path(problem, result, modes, (lo, hi))
+
+
+def held_load(scene) -> tuple[str, float]:
+    """(name, value) of the load held along the scene's path."""
+    ld = scene.loading
+    held = CONTROLLED.get(ld.control, "V" if ld.control == "P" else "P")
+    return held, ld.V if held == "V" else ld.P
 
 
 def _status(result, bifurcations: list, wanted: int, lo: float, hi: float, load: str) -> str:

@@ -22,6 +22,9 @@ from reproduction.fem.newton import mumps_ldlt
 SOLVERS = ("direct", "iterative")
 REFRESH_ITERATIONS = 8  # GMRES iterations with stale factors beyond which the next tangent is refactorised
 LINEAR_RTOL = 1e-10  # of the Krylov solves inside Newton (quadratic convergence needs an accurate step)
+#: the iterative solver's: Newton's residuals fall to 1e-9 from about 1e-3, so a step to 1e-8 of it keeps the
+#: convergence quadratic to there (inexact Newton) at half the Krylov iterations of 1e-10
+ITERATIVE_RTOL = 1e-8
 
 
 def configure(ksp, kind: str, model, prefix: str) -> None:
@@ -30,7 +33,8 @@ def configure(ksp, kind: str, model, prefix: str) -> None:
         raise InputError(f"linear solver {kind!r}: expected one of {', '.join(SOLVERS)}")
     ksp.setOptionsPrefix(prefix)
     ksp.setType("gmres")
-    ksp.setTolerances(rtol=LINEAR_RTOL, atol=1e-14, max_it=200 if kind == "iterative" else 50)
+    ksp.setTolerances(rtol=ITERATIVE_RTOL if kind == "iterative" else LINEAR_RTOL, atol=1e-14,
+                      max_it=400 if kind == "iterative" else 50)
     ksp.setGMRESRestart(200 if kind == "iterative" else 50)
     pc = ksp.getPC()
     if kind == "direct":
@@ -55,12 +59,20 @@ def _fieldsplit(ksp, model, prefix: str) -> None:
         return
     pc.setType("fieldsplit")
     comm = model.comm
-    pc.setFieldSplitIS(("u", PETSc.IS().createGeneral((u + start).astype(np.int32), comm=comm)),
-                       ("c", PETSc.IS().createGeneral((rest + start).astype(np.int32), comm=comm)))
-    pc.setFieldSplitType(PETSc.PC.CompositeType.SCHUR)
-    pc.setFieldSplitSchurFactType(PETSc.PC.FieldSplitSchurFactType.FULL)
-    pc.setFieldSplitSchurPreType(PETSc.PC.FieldSplitSchurPreType.SELFP)
-    opts = PETSc.Options()
+    is_u = PETSc.IS().createGeneral((u + start).astype(np.int32), comm=comm)
+    is_u.setBlockSize(3)  # (x, y, z) of each node together: GAMG aggregates nodes, not components
+    # the near-null space must reach GAMG on the displacement block: PCFIELDSPLIT reads it from the block's IS
+    rigid = []
+    for v in model.rigid_vectors():
+        sub = v.getSubVector(is_u)
+        rigid.append(sub.copy())
+        v.restoreSubVector(is_u, sub)
+    is_u.compose("nearnullspace", PETSc.NullSpace().create(vectors=_orthonormal(rigid, model), comm=comm))
+    pc.setFieldSplitIS(("u", is_u), ("c", PETSc.IS().createGeneral((rest + start).astype(np.int32), comm=comm)))
+    opts = PETSc.Options()  # by name: the enums' spelling differs between petsc4py 3.18 and 3.22
+    opts[f"{prefix}pc_fieldsplit_type"] = "schur"
+    opts[f"{prefix}pc_fieldsplit_schur_fact_type"] = "full"
+    opts[f"{prefix}pc_fieldsplit_schur_precondition"] = "selfp"
     for field in ("u", "c"):
         opts[f"{prefix}fieldsplit_{field}_ksp_type"] = "preonly"
         opts[f"{prefix}fieldsplit_{field}_pc_type"] = "gamg"
