@@ -40,6 +40,8 @@ MECHANICAL_CONTROLS = ("P", "gas", "volume")
 #: The controls whose stability the finite-element branches can count besides pressure and voltage control.
 COUNTED_CONTROLS = ("Q", "gas", "volume")
 ELECTRICAL_CONTROLS = ("V", "Q")
+#: The controls whose paths only inflate (a voltage, a charge or a gas cannot deflate the balloon).
+INFLATING_CONTROLS = ("V", "Q", "gas")
 ASKS = ("fundamental", "limit_points", "stability", "fem", "postbuckling")
 SIDES = ("compression", "extension", "both")
 # How the coating meets the electrode at r_m in the incremental problem (see docs/incremental.md).
@@ -323,9 +325,15 @@ class Loading:
         return self.gas_amount if self.mechanical == "gas" else self.P
 
     @property
+    def held(self) -> str:
+        """What holds the other kind of load along the path: the electrical one ("V", "Q") under a mechanical
+        control, the mechanical one ("P", "gas", "volume") under an electrical one; its value is `fixed`."""
+        return self.electrical if self.control in MECHANICAL_CONTROLS else self.mechanical
+
+    @property
     def sides(self) -> tuple[str, ...]:
         """The directions followed: a voltage-, charge- or gas-controlled path only inflates."""
-        if self.control in ("V", "Q", "gas"):
+        if self.control in INFLATING_CONTROLS:
             return ("extension",)
         return ("compression", "extension") if self.side == "both" else (self.side,)
 
@@ -525,10 +533,8 @@ class Scene:
         ld = self.loading
         if not self.geometry.has_de_layer and (ld.charge != 0.0 or ld.control == "Q" or ld.breakdown is not None):
             raise InputError("a charge or a breakdown field needs a DE layer: t^d = 1 is the elastic monolayer")
-        controlled = ld.control in ("Q", "gas", "volume") and ld.Q is None and ld.gas_amount is None \
-            and ld.volume is None
-        if self.needs_finite_elements and not ((ld.control in ("P", "V") and ld.electrical == "V")
-                                               or (controlled and self.fem.model == "axisymmetric")):
+        if self.needs_finite_elements and (ld.held not in ("P", "V") or (ld.control not in ("P", "V")
+                                                                         and self.fem.model != "axisymmetric")):
             raise InputError("the finite-element detection steps P̄ at fixed V̄, V̄ at fixed P̄, and (axisymmetric "
                              "model) Q̄ at fixed P̄ or the gas amount or the volume at fixed V̄: a path at a held "
                              "charge, gas amount or volume is not built")

@@ -246,19 +246,10 @@ def test_gas_controlled_path_folds_at_the_largest_gas_amount():
 MPI_VOLUME_PATH = """
 import json
 from mpi4py import MPI
-from reproduction import continuation
-from reproduction.fem.continuation_problem import BalloonProblem, ramp
-from reproduction.fem.controlled_problem import ControlledProblem
-from reproduction.fem.model import BalloonModel, ModelOptions
-from reproduction.scene import Geometry, Material
-model = BalloonModel(Geometry(0.9, 1.0), Material(), ModelOptions(mesh="coarse"), MPI.COMM_WORLD)
-ramp(BalloonProblem(model, "P", track=0), "V", 0.3)
-problem = ControlledProblem(BalloonProblem(model, "P", track=0, nev=4), "volume")
-s = continuation.Settings(ds=0.02, ds_max=0.05, direction=1, max_steps=120)
-r = continuation.pseudo_arclength(problem, problem.state(), problem.parameter_value(), s, quiet=True,
-                                  stop=lambda pt: pt.data["lambda_bar"] > 1.55)
+from tests.test_fem_controls import _controlled_path
+_, _, branch = _controlled_path("volume", 1.55, V=0.3)
 if MPI.COMM_WORLD.rank == 0:
-    print(json.dumps({"P": r.branch.column("P").tolist(), "n": r.branch.column("n_unstable_volume").tolist()}))
+    print(json.dumps({"P": branch.column("P").tolist(), "n": branch.column("n_unstable_volume").tolist()}))
 """
 
 
@@ -292,3 +283,21 @@ def test_detection_along_a_charge_controlled_path_finds_the_necking_of_the_volta
     assert q["V"] == pytest.approx(v["V"], abs=1e-6) and q["P"] == pytest.approx(0.0, abs=1e-9)
     assert q["Q"] > 0 and q["kind"] is None and "not computed" in q["normal_form"]["reason"]
     assert by_charge["folds"] == []
+
+
+def test_detection_along_a_gas_controlled_path_reports_its_fold():
+    """The `fem` ask under gas control (V̄ = 0.3, v̄_res = 10): the gas amount's maximum is a fold of the path,
+    bracketed by two of its points around the radial one and reported as a maximum with the larger amount."""
+    from reproduction import pipeline
+    from reproduction.scene import FemSettings, Loading, Scene
+
+    g, mat, reservoir = Geometry(0.9, 1.0), Material(), 10.0
+    scene = Scene(g, mat, Loading(control="gas", V=0.3, reservoir=reservoir, lambda_range=(0.9, 1.62)),
+                  asks=("fem",), fem=FemSettings(mesh="coarse"))
+    answer = pipeline.fem(scene)["extension"]
+    gas = lambda l: radial.pressure(l, 0.3, g, mat) * ((l * g.R_i) ** 3 + reservoir)
+    fold = brentq(lambda l: _derivative(gas, l), 1.41, 1.7)
+    (found,) = answer["folds"]
+    lo, hi = found["lambda_i_bracket"]
+    assert found["kind"] == "maximum" and lo - 0.005 < fold < hi + 0.005
+    assert found["gas"] == pytest.approx(gas(fold), rel=3e-3)

@@ -10,7 +10,7 @@ the other controls the load the control frees becomes an unknown and one scalar 
 * volume (parameter v̄, V̄ held): P̄ is free, G = v_cav - (4 pi/3) v̄.
 
 x = (w, s), s the freed load, held by rank 0 (under MPI the other ranks hold their owned entries of w only).  The
-Jacobian [[K, b], [a^T, c]] (b = dR/ds: the border of `fem.controls`; a = dG/dw; c = dG/ds) is solved by block
+Jacobian [[K, b], [a^T, c]] (b = dR/ds: `fem.controls.border_column`; a = dG/dw; c = dG/ds) is solved by block
 elimination with the factorisation of K the base problem makes (two solves), so the continuation engine needs
 no change.  The metric weighs s zero: a step is the mean displacement and the parameter, as for the base
 problem.  Each point records the freed load, the control's parameter and `n_unstable_<control>`, the unstable
@@ -25,11 +25,11 @@ import numpy as np
 from mpi4py import MPI
 
 from reproduction.errors import InputError
-from reproduction.fem import compat, controls
+from reproduction.fem import controls
+from reproduction.fem.controls import VOLUME_UNIT
 
-#: control -> (the load it frees, the name of its parameter)
-FREED = {"Q": ("V", "Q"), "gas": ("P", "gas_amount"), "volume": ("P", "volume")}
-VOLUME_UNIT = 4 * math.pi / 3  # the scene's volumes and gas amounts are in units of 4 pi R_o³ / 3
+#: control -> the name of its parameter (the load it frees: `controls.FREED`)
+PARAMETER = {"Q": "Q", "gas": "gas_amount", "volume": "volume"}
 
 
 class ControlledProblem:
@@ -37,12 +37,13 @@ class ControlledProblem:
     whose model holds the fixed load (module docstring); `reservoir`: v̄_res of gas control."""
 
     def __init__(self, base, control: str, reservoir: float = 0.0):
-        if control not in FREED:
-            raise InputError(f"control {control!r}: a controlled finite-element path steps one of {', '.join(FREED)}")
+        if control not in PARAMETER:
+            raise InputError(f"control {control!r}: a controlled finite-element path steps one of "
+                             f"{', '.join(PARAMETER)}")
         if control == "Q" and not base.model.has_potential:
             raise InputError("charge control needs the potential unknowns (a DE layer and a voltage)")
         self.control, self.reservoir = control, float(reservoir)
-        self.freed, self.parameter = FREED[control]
+        self.freed, self.parameter = controls.FREED[control], PARAMETER[control]
         self.base = base.with_parameter(self.freed)
         self.model = self.base.model
         comm = self.model.comm
@@ -89,22 +90,16 @@ class ControlledProblem:
             return float(m.P.value) * (volume + VOLUME_UNIT * self.reservoir) - VOLUME_UNIT * p
         return volume - VOLUME_UNIT * p
 
-    def _cavity_gradient(self) -> np.ndarray:
-        newton, m = self.base.newton, self.model
-        v = newton.assemble_vector(m.forms["cavity_gradient"], newton.b.duplicate())
-        compat.set_bc(v, m.bcs)
-        return v.getArray().copy()
-
     def _border(self) -> tuple[np.ndarray, np.ndarray, float]:
-        """(b = dR/ds, a = dG/dw, c = dG/ds) at the model's current state."""
+        """(b = dR/ds, a = dG/dw, c = dG/ds) at the model's current state: b is the base problem's dF/dp in the
+        freed load (-dv_cav/dw, or dR/dV̄), so a = -b (charge: dq/dw = -d²Pi/dV̄ dw; volume), a = -P̄ b (gas)."""
         m = self.model
+        b = self.base.dF_dp(self.base.state(), self.base.p)
         if self.control == "Q":
-            b = self.base.newton.parameter_derivative("V", self.base.newton.b.duplicate()).getArray().copy()
-            return b, -b, -controls.capacitance_term(m)     # dq/dw = -d²Pi/dV dw = -b, dq/dV̄ = -Pi_VV
-        g = self._cavity_gradient()
+            return b, -b, -controls.capacitance_term(m)     # dq/dV̄ = -Pi_VV
         if self.control == "gas":
-            return -g, float(m.P.value) * g, m.cavity_volume() + VOLUME_UNIT * self.reservoir
-        return -g, g, 0.0
+            return b, -float(m.P.value) * b, m.cavity_volume() + VOLUME_UNIT * self.reservoir
+        return b, -b, 0.0
 
     # --- what the detection reads --------------------------------------------------------------------------
     @property
@@ -144,8 +139,6 @@ class ControlledProblem:
         comm = self.model.comm
         dot = lambda u, v: comm.allreduce(float(np.dot(u, v)), op=MPI.SUM)
         schur = c - dot(a, z_b)
-        if schur == 0.0:
-            raise InputError(f"the bordered tangent of {self.control} control is singular at this state")
 
         def solve(vectors):
             out = []

@@ -30,68 +30,72 @@ import numpy as np
 from mpi4py import MPI
 
 from reproduction.errors import InputError
-from reproduction.fem import compat
 
-#: The controls that replace pressure (mechanical) or voltage (electrical) control in the count.
-HOLDS = ("Q", "gas", "volume")
+#: The controls that replace pressure (mechanical) or voltage (electrical) control in the count, and the load
+#: each one frees (the border's column is dR/d(that load): the base problem's dF/dp in it).
+FREED = {"Q": "V", "gas": "P", "volume": "P"}
+HOLDS = tuple(FREED)
+VOLUME_UNIT = 4 * math.pi / 3  # the scene's volumes and gas amounts are in units of 4 pi R_o³ / 3
+_H = 0.125  # the step of the differences in V̄: exact, Pi being quadratic in V̄
+
+
+def _energies_at(model, offsets) -> list[float]:
+    """Pi at V̄ + each offset, the state held (V̄ restored)."""
+    V0 = float(model.V.value)
+    out = []
+    for dV in offsets:
+        model.V.value = V0 + dV
+        out.append(model.energy())
+    model.V.value = V0
+    return out
 
 
 def charge_of(model) -> float:
-    """q = -dPi/dV̄ = 4 pi (R_m - R_i) Q̄ at the current state (central difference, exact: Pi is quadratic in V̄)."""
-    h, V0 = 0.125, float(model.V.value)
-    energies = []
-    for V in (V0 + h, V0 - h):
-        model.V.value = V
-        energies.append(model.energy())
-    model.V.value = V0
-    return -(energies[0] - energies[1]) / (2 * h)
+    """q = -dPi/dV̄ = 4 pi (R_m - R_i) Q̄ at the current state (central difference)."""
+    up, down = _energies_at(model, (_H, -_H))
+    return -(up - down) / (2 * _H)
 
 
 def capacitance_term(model) -> float:
-    """Pi_VV = d²Pi/dV̄² at the current state (second difference, exact: Pi is quadratic in V̄)."""
-    h, V0 = 0.125, float(model.V.value)
-    energies = []
-    for V in (V0 + h, V0, V0 - h):
-        model.V.value = V
-        energies.append(model.energy())
-    model.V.value = V0
-    return (energies[0] - 2 * energies[1] + energies[2]) / h**2
+    """Pi_VV = d²Pi/dV̄² at the current state (second difference)."""
+    up, mid, down = _energies_at(model, (_H, 0.0, -_H))
+    return (up - 2 * mid + down) / _H**2
 
 
-def borders(problem, holds, reservoir: float = 0.0) -> tuple[list[np.ndarray], np.ndarray]:
-    """(border columns, corner matrix) of the controls `holds` at the problem's current state (module docstring);
-    `reservoir`: v̄_res of gas control, in units of 4 pi R_o³ / 3."""
+def border_column(problem, x, p, control: str) -> np.ndarray:
+    """dR/ds at (x, p), s the load `control` frees: -dv_cav/dw for gas and volume, dR/dV̄ for charge."""
+    problem.load(x, p)
+    freed = problem.with_parameter(FREED[control])
+    return freed.dF_dp(x, freed.p)
+
+
+def borders(problem, x, p, holds, reservoir: float = 0.0) -> tuple[list[np.ndarray], np.ndarray]:
+    """(border columns, corner matrix) of the controls `holds` at (x, p) (module docstring); `reservoir`: v̄_res
+    of gas control, in units of 4 pi R_o³ / 3."""
     model = problem.model
     unknown = sorted(set(holds) - set(HOLDS))
     if unknown:
         raise InputError(f"controls {unknown}: the finite-element count knows {', '.join(HOLDS)}")
     if "gas" in holds and "volume" in holds:
         raise InputError("gas and volume control both hold the cavity: give one of them")
+    if "Q" in holds and not model.has_potential:
+        raise InputError("charge control needs the potential unknowns (a DE layer and a voltage)")
     columns, corners = [], []
-    if "gas" in holds or "volume" in holds:
-        v = problem.newton.assemble_vector(model.forms["cavity_gradient"], problem.newton.b.duplicate())
-        compat.set_bc(v, model.bcs)
-        columns.append(-v.getArray().copy())
-        if "gas" in holds:
+    for hold in (h for h in HOLDS if h in holds):
+        columns.append(border_column(problem, x, p, hold))
+        if hold == "gas":
             P = float(model.P.value)
             if not P > 0.0:
                 raise InputError(f"gas control needs a positive pressure (a gas cannot pull): P̄ = {P:.6g} here")
-            corners.append(-(model.cavity_volume() + 4 * math.pi / 3 * reservoir) / P)
+            corners.append(-(model.cavity_volume() + VOLUME_UNIT * reservoir) / P)
         else:
-            corners.append(0.0)
-    if "Q" in holds:
-        if not model.has_potential:
-            raise InputError("charge control needs the potential unknowns (a DE layer and a voltage)")
-        b = problem.newton.parameter_derivative("V", problem.newton.b.duplicate())
-        columns.append(b.getArray().copy())
-        corners.append(capacitance_term(model))
+            corners.append(capacitance_term(model) if hold == "Q" else 0.0)
     return columns, np.diag(corners)
 
 
 def schur_complement(problem, x, p, holds, reservoir: float = 0.0) -> np.ndarray:
     """S = C - B^T K^-1 B at (x, p), K the model's tangent (factorised here unless the problem holds it)."""
-    problem.load(x, p)
-    columns, C = borders(problem, holds, reservoir)
+    columns, C = borders(problem, x, p, holds, reservoir)
     solutions = problem.solver_at(x, p)(columns)
     dot = lambda a, b: problem.model.comm.allreduce(float(np.dot(a, b)), op=MPI.SUM)
     return C - np.array([[dot(a, y) for y in solutions] for a in columns])

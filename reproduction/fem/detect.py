@@ -46,6 +46,7 @@ from mpi4py import MPI
 
 from reproduction import continuation, radial
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.scene import INFLATING_CONTROLS
 
 #: A near miss: the eigenvalue's local minimum is below this fraction of the largest magnitude it had on the path.
 NEAR_MISS = 0.05
@@ -57,25 +58,16 @@ def stretch_window(scene) -> tuple[float, float]:
     return radial.stretch_range(scene.geometry, scene.material, scene.loading.lambda_range)
 
 
-#: control -> the load it holds along a controlled path (`fem.controlled_problem`): the charge is stepped at fixed
-#: P̄, the gas amount and the volume at fixed V̄
-CONTROLLED = {"Q": "P", "gas": "V", "volume": "V"}
-
-
 def _check(scene, side: str) -> None:
     ld = scene.loading
     if scene.fem.model != "axisymmetric":
         raise InputError(f"fem.model = {scene.fem.model!r}: the axisymmetric detection does not do the 3D model")
-    stepped_from_zero = ld.control in CONTROLLED and all(getattr(ld, k, None) is None
-                                                         for k in ("Q", "gas_amount", "volume"))
-    if not stepped_from_zero and (ld.control not in ("P", "V") or any(getattr(ld, k, None) is not None
-                                                                      for k in ("Q", "gas_amount", "volume"))):
-        raise InputError(f"control {ld.control!r} with the held loads given: the finite-element detection steps P̄ "
-                         "at fixed V̄, V̄ at fixed P̄, Q̄ at fixed P̄, or the gas amount or the volume at fixed V̄ "
-                         "(a held charge, gas amount or volume is not built)")
+    if ld.held not in ("P", "V"):
+        raise InputError(f"control {ld.control!r} at a held {ld.held}: the finite-element detection steps a load at "
+                         "fixed P̄ or V̄ (a path at a held charge, gas amount or volume is not built)")
     if side not in ("compression", "extension"):
         raise InputError(f"side {side!r}: expected compression or extension")
-    if ld.control in ("V", "Q", "gas") and side != "extension":
+    if ld.control in INFLATING_CONTROLS and side != "extension":
         raise InputError(f"a path that steps {ld.control} only inflates: side must be extension")
 
 
@@ -114,12 +106,14 @@ def classify(found: continuation.Located, problem, direction: float, forms=None)
 
 
 def _bracketed_fold(branch, point, load: str) -> dict:
-    """A fold of a controlled path's stepped load, between the point flagged and the one before it."""
+    """A fold of a controlled path's stepped load, between the point flagged and the one before it: a maximum
+    where the load was rising before it (the larger of the two values), else a minimum (the smaller)."""
     before = branch.points[branch.points.index(point) - 1]
     d = point.data
-    return {"P": float(d["P"]), "V": float(d["V"]), load: float(max(point.p, before.p, key=abs)),
-            "lambda_i": float(d["lambda_bar"]), "located_as": "bracketed",
-            "lambda_i_bracket": [float(before.data["lambda_bar"]), float(d["lambda_bar"])]}
+    maximum = before.data["tangent_p"] > 0
+    return {"P": float(d["P"]), "V": float(d["V"]), load: float((max if maximum else min)(point.p, before.p)),
+            "kind": "maximum" if maximum else "minimum", "lambda_i": float(d["lambda_bar"]),
+            "located_as": "bracketed", "lambda_i_bracket": [float(before.data["lambda_bar"]), float(d["lambda_bar"])]}
 
 
 def imperfect(found: continuation.Located) -> bool:
@@ -146,8 +140,8 @@ def detect(scene, side: str, log=None, xdmf: str | None = None, comm=MPI.COMM_WO
     path = fundamental(scene, side, log, comm, mesh, quiet)
     problem, result, modes, (lo, hi) = path.problem, path.result, path.modes, path.window
     model, f, load = problem.model, scene.fem, scene.loading.control
-    other, fixed = held_load(scene)
-    controlled = load in CONTROLLED
+    other, fixed = scene.loading.held, scene.loading.fixed
+    controlled = load not in ("P", "V")
     folds, bifurcations, first = [], [], None
     forms = None
     for event in result.located:  # in the order met along the path
@@ -155,12 +149,12 @@ def detect(scene, side: str, log=None, xdmf: str | None = None, comm=MPI.COMM_WO
             break
         if not lo <= event.data["lambda_bar"] <= hi or (event.label == "0" and event.kind == "near miss"):
             continue  # outside the window, or a flat stretch of the load (not a fold)
-        if event.label != "0" and forms is None:
+        if event.label != "0" and forms is None and not controlled:  # no normal form under a control
             from reproduction.fem.normal_form import NormalForm
 
             forms = NormalForm(model)
         heading = float(np.sign(result.branch[event.index].data["tangent_p"]))
-        found = classify(event, problem, heading, None if controlled else forms)
+        found = classify(event, problem, heading, forms)
         (folds if event.label == "0" else bifurcations).append(found)
         if event.label != "0" and first is None:
             first = event
@@ -218,20 +212,21 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
     load = ld.control
     start = time.perf_counter()
     model = model_for(scene, comm, mesh)
-    other, fixed = held_load(scene)
-    problem = BalloonProblem(model, load if load in ("P", "V") else other, track=0, nev=f.nev)
+    other, fixed = ld.held, ld.fixed
+    controlled = load not in ("P", "V")
+    problem = BalloonProblem(model, other if controlled else load, track=0, nev=f.nev)
     log(f"detect: {model.n_dofs} DOFs, mesh {f.mesh if mesh is None else mesh}, set up in "
         f"{time.perf_counter() - start:.1f} s")
     # the fixed load first, at zero of the stepped one
     if fixed != 0.0:
         ramp(problem, other, fixed)
     x0, p0 = problem.state(), 0.0
-    if load in CONTROLLED:   # the freed load joins the unknowns; the path starts at the state reached
+    if controlled:   # the freed load joins the unknowns; the path starts at the state reached
         problem = ControlledProblem(problem, load, ld.reservoir)
         x0, p0 = problem.state(), problem.parameter_value()
     lo, hi = stretch_window(scene)
     direction = -1 if side == "compression" else 1
-    modes = modes_event(problem, with_m0=load not in CONTROLLED)
+    modes = modes_event(problem, with_m0=not controlled)
 
     def bifurcation(event) -> bool:
         return event.label != "0" and lo <= event.data["lambda_bar"] <= hi
@@ -248,13 +243,6 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
     result = continuation.pseudo_arclength(problem, x0, p0, settings, stop=stop, events=[modes],
                                            label=f"detect {side}", watch="lambda_bar", quiet=quiet)
     return Path(problem, result, modes, (lo, hi))
-
-
-def held_load(scene) -> tuple[str, float]:
-    """(name, value) of the load held along the scene's path."""
-    ld = scene.loading
-    held = CONTROLLED.get(ld.control, "V" if ld.control == "P" else "P")
-    return held, ld.V if held == "V" else ld.P
 
 
 def _status(result, bifurcations: list, wanted: int, lo: float, hi: float, load: str) -> str:

@@ -51,23 +51,23 @@ def _fieldsplit(ksp, model, prefix: str) -> None:
     start = model.W.dofmap.index_map.local_range[0] * model.W.dofmap.index_map_bs
     u = np.sort(model.node_dofs[: model.n_owned_nodes].ravel())
     rest = np.setdiff1d(np.arange(n), u)
-    operators = ksp.getOperators()[0]
-    operators.setNearNullSpace(PETSc.NullSpace().create(vectors=_orthonormal(model.rigid_vectors(), model),
-                                                         comm=model.comm))
-    if rest.size == 0 and model.comm.allreduce(rest.size) == 0:
+    comm = model.comm
+    rigid = _orthonormal(model.rigid_vectors(), model)  # zero outside the displacement dofs
+    if rest.size == 0 and comm.allreduce(rest.size) == 0:
+        ksp.getOperators()[0].setNearNullSpace(PETSc.NullSpace().create(vectors=rigid, comm=comm))
         pc.setType("gamg")
         return
     pc.setType("fieldsplit")
-    comm = model.comm
     is_u = PETSc.IS().createGeneral((u + start).astype(np.int32), comm=comm)
     is_u.setBlockSize(3)  # (x, y, z) of each node together: GAMG aggregates nodes, not components
-    # the near-null space must reach GAMG on the displacement block: PCFIELDSPLIT reads it from the block's IS
-    rigid = []
-    for v in model.rigid_vectors():
+    # the near-null space must reach GAMG on the displacement block: PCFIELDSPLIT reads it from the block's IS;
+    # restricted to it the rigid motions stay orthonormal (they vanish on the other dofs)
+    restricted = []
+    for v in rigid:
         sub = v.getSubVector(is_u)
-        rigid.append(sub.copy())
+        restricted.append(sub.copy())
         v.restoreSubVector(is_u, sub)
-    is_u.compose("nearnullspace", PETSc.NullSpace().create(vectors=_orthonormal(rigid, model), comm=comm))
+    is_u.compose("nearnullspace", PETSc.NullSpace().create(vectors=restricted, comm=comm))
     pc.setFieldSplitIS(("u", is_u), ("c", PETSc.IS().createGeneral((rest + start).astype(np.int32), comm=comm)))
     opts = PETSc.Options()  # by name: the enums' spelling differs between petsc4py 3.18 and 3.22
     opts[f"{prefix}pc_fieldsplit_type"] = "schur"
