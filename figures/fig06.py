@@ -6,7 +6,9 @@ red ×: where a mode up to 60 comes first, at the fresh checks of the trace (the
 the snap-through, the pressure maximum at fixed V̄ traced as a limit point of the loading curve (drawn for
 V̄ = 0.3 as in the paper; in the CSV for both); blue dot-dashed: λ_i^V, the stretch under the voltage alone
 (P̄ = 0); magenta: the first bifurcation in extension (necking, m = 1; modes 2..11 are searched before it at the
-checks).
+checks).  The fresh searches at the walls where Sec. 4.2.2's statements are read (and the snap-through windows at
+V̄ = 0.1) are the claims' own computation (`reproduction.claims`), independent of these curves; tests/test_trace.py
+checks the traced curves against fresh searches to 1e-8.
 """
 
 import sys
@@ -14,7 +16,7 @@ import sys
 import numpy as np
 
 from figures import markers
-from figures.output import STORE, results, save_figure, write_scenes, write_table
+from figures.output import STORE, save_figure, write_scenes, write_table
 from reproduction import paper, pipeline, radial, trace
 
 NAME = "fig06"
@@ -29,10 +31,10 @@ def main(argv=None):
     import matplotlib.pyplot as plt
 
     traced = paper.traces(NAME)
-    done = dict(zip(traced, pipeline.parallel_map(_stored, list(traced.values()), 2, f"{NAME} traces")))
-    samples = results(NAME)   # fresh searches at the claims' walls, drawn on the traced curves
-    write_scenes(NAME, [traced[(V, "compression")][1] for V in paper.FIG6_VOLTAGES] + [s for s, _ in samples])
-    fresh = {(s.loading.V, s.geometry.td, s.loading.side, s.loading.lambda_range is not None): a for s, a in samples}
+    # the costliest first (compression: modes 12..60 searched at the checks), so that the two workers end together
+    order = sorted(traced, key=lambda key: key[1] != "compression")
+    done = dict(zip(order, pipeline.parallel_map(_stored, [traced[k] for k in order], 2, f"{NAME} traces")))
+    write_scenes(NAME, [traced[(V, "compression")][1] for V in paper.FIG6_VOLTAGES])
     rows = []
     fig, axes = plt.subplots(1, 2, figsize=(12, 5))
     for ax, V in zip(axes, paper.FIG6_VOLTAGES):
@@ -52,30 +54,13 @@ def main(argv=None):
                 ax.annotate(f"m={b['m']}", (b["td"], b["lambda_i"]), fontsize=7, color="tab:red", xytext=(4, -10),
                             textcoords="offset points")
         td = np.array(paper.FIG6_TD)
-        lam_V = [float(radial.equilibria(0.0, V, trace.scene_at(scene, "td", t).geometry, scene.material)[0])
+        lam_V = [radial.stretch_under_voltage(V, trace.scene_at(scene, "td", t).geometry, scene.material)
                  for t in td]
         ax.plot(td, lam_V, "-.", color="tab:blue", label=r"$\lambda_i^V$ ($\overline{P} = 0$)")
         maximum = next((c for c in snap["curves"] if c["kind"] == "maximum"), None)
         if V == 0.3 and maximum is not None:
             ax.plot([p["td"] for p in maximum["points"]], [p["lambda_i"] for p in maximum["points"]], "k--",
                     label="snap-through")
-        for t in paper.FIG6_SAMPLES:   # fresh searches on the traced curves
-            c = fresh[(V, t, "compression", False)]["stability"]["compression"]["critical_in_modes"]
-            e = fresh[(V, t, "extension", False)]["stability"]["extension"]["critical"]
-            ax.plot(t, c["lambda_i"], "o", mfc="none", mec="tab:orange", ms=7)
-            if e is not None:
-                ax.plot(t, e["lambda_i"], "o", mfc="none", mec="tab:orange", ms=7)
-            rows.append({"series": "fresh", "V": V, "td": t, "m_compression": c["m"], "lambda_compression": c["lambda_i"],
-                         "m_extension": e["m"] if e else -1, "lambda_extension": e["lambda_i"] if e else None})
-        ax.plot([], [], "o", mfc="none", mec="tab:orange", label="fresh searches (the claims' walls)")
-        if V == 0.1:  # the extension paths cut at the snap target: no bifurcation during the snap-through
-            for (v, t, side, cut), a in fresh.items():
-                if cut:
-                    e = a["stability"]["extension"]
-                    rows.append({"series": "snap-window", "V": v, "td": t, "lambda_start": e["start"],
-                                 "lambda_end": e["end"], "modes": f"1..{max(e['modes'], key=lambda p: p['m'])['m']}"
-                                 + (" and 12..60" if t in paper.FIG6_SNAP_BEYOND else ""),
-                                 "m_extension": e["critical"]["m"] if e["critical"] else -1})
         neck = ext["envelope"]
         if neck:
             ax.plot([e["td"] for e in neck], [e["lambda_i"] for e in neck], "-", color="magenta",

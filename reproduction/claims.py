@@ -265,7 +265,7 @@ def _fig4_m1(ctx):
 # --- Section 4.2.2, Figs. 5-6: DE monolayers ---------------------------------------------------------------------
 def _lambda_V(td: float, V: float) -> float:
     """λ_i^V: the inner stretch of the DE monolayer under V̄ alone (P̄ = 0), the smallest equilibrium."""
-    return float(radial.equilibria(0.0, V, Geometry(td, 1.0), Material())[0])
+    return radial.stretch_under_voltage(V, Geometry(td, 1.0), Material())
 
 
 @claim("fig6-lambda-V", "Fig. 6 / Sec. 4.2.2", "for V̄ = 0.1 the balloon expands radially to λ_i^V = 1.014 (the "
@@ -290,6 +290,10 @@ def _snap_window(ctx, td: float, V: float) -> tuple[float, float]:
     return snap["from"], snap["to"]
 
 
+SNAP_WINDOWS = ("at each wall the compression threshold and the extension path cut at the snap target, searched "
+                "afresh: Fig. 6 draws traced curves, not this window")
+
+
 def _no_bifurcation_during_snap(ctx, tds, beyond: bool):
     """At V̄ = 0.1: the compression threshold is a compression (P̄ < 0), and no mode bifurcates from λ_i^V up to the
     snap target (modes 1..11, or 1..60 with `beyond`: the extension path cut at the snap target, or at 0.9 of the
@@ -312,14 +316,14 @@ def _no_bifurcation_during_snap(ctx, tds, beyond: bool):
        "compression (P̄ < 0) and survives the snap-through without encountering buckling",
        "no bifurcation from λ_i^V to the snap target", "modes 1..60; t^d = 0.7, 0.9, 0.98; searched up to the snap "
        "target or 0.9 of the Gent extensibility, whichever comes first (closer to the lock the impedance integration "
-       "is not resolved)")
+       "is not resolved)", computes=SNAP_WINDOWS)
 def _fig5_low(ctx):
     return _no_bifurcation_during_snap(ctx, (0.7, 0.9, 0.98), beyond=True)
 
 
 @claim("fig6-low-voltage-snap[m<=11]", "Fig. 6 / Sec. 4.2.2", "at V̄ = 0.1 no bifurcation occurs during the "
        "snap-through process, across Fig. 6's t^d (modes 1..11, the paper's search)", "no bifurcation",
-       "t^d = 0.3, 0.5, 0.7, 0.9, 0.98; up to the snap target or 0.9 of the Gent extensibility")
+       "t^d = 0.3, 0.5, 0.7, 0.9, 0.98; up to the snap target or 0.9 of the Gent extensibility", computes=SNAP_WINDOWS)
 def _fig6_low_paper(ctx):
     return _no_bifurcation_during_snap(ctx, (0.3, 0.5, 0.7, 0.9, 0.98), beyond=False)
 
@@ -336,7 +340,9 @@ def _fig6_low_all(ctx):
 
 @claim("fig5-necking", "Figs. 5-6 / Sec. 4.2.2", "at V̄ = 0.3 a bifurcation in extension emerges along the path of "
        "the snap-through, after the snap-through; its critical mode is always m = 1 (necking)",
-       "m = 1, λ_snap < λ_neck < snap target", "modes 1..60 at t^d = 0.9 (Fig. 5); 1..11 at t^d = 0.3 ... 0.98 (Fig. 6)")
+       "m = 1, λ_snap < λ_neck < snap target", "modes 1..60 at t^d = 0.9 (Fig. 5); 1..11 at t^d = 0.3 ... 0.98 (Fig. 6)",
+       computes="fresh searches in extension (modes 1..11) at four walls of Fig. 6, independent of the traced curve "
+                "the figure draws")
 def _fig5_necking(ctx):
     rows, holds = [], True
     for td in (0.3, 0.5, 0.7, 0.9, 0.98):

@@ -116,7 +116,7 @@ def coated_extension(mesh: str) -> Scene:
 
 
 # --- traced phase boundaries (reproduction.trace): Figs. 4, 6, 7 ---------------------------------------------------
-#: Fresh searches at the walls where the claims read Fig. 4 and Fig. 6 (the figures draw them on the traced curves).
+#: The walls where the claims read Fig. 4 and Fig. 6 by fresh searches (Fig. 4 also draws them on its traced curves).
 FIG4_SAMPLES = (0.3, 0.36, 0.4, 0.44, 0.45, 0.46, 0.55, 0.6, 0.65, 0.69, 0.75, 0.8, 0.85, 0.9, 0.95, 0.99)
 FIG6_SAMPLES = (0.3, 0.5, 0.7, 0.9, 0.98)
 FIG4_RANGE, FIG4_THIN = (0.3, 0.995), (0.9, 0.995)
@@ -178,12 +178,6 @@ FIGURES = {
     "fig04": lambda mesh="coarse": [elastic_monolayer(te, asks=("stability",), name=f"fig04 t^e={te:g}")
                                     for te in FIG4_SAMPLES],
     "fig05": lambda mesh="coarse": [de_monolayer(FIG5_TD, V, name=f"fig05 V={V:g}") for V in FIG5_VOLTAGES],
-    "fig06": lambda mesh="coarse": ([de_monolayer(td, V, side, THRESHOLDS if side == "compression" else PAPER_SEARCH,
-                                                  name=f"fig06 V={V:g} t^d={td:g} {side}")
-                                     for V in FIG6_VOLTAGES for td in FIG6_SAMPLES for side in ("compression",
-                                                                                                 "extension")]
-                                    + [low_voltage_snap(td, THRESHOLDS if td in FIG6_SNAP_BEYOND else PAPER_SEARCH)
-                                       for td in FIG6_SAMPLES]),
     "fig07": lambda mesh="coarse": [voltage_controlled_bilayer(te, P, r, name=f"fig07 {b} P={P:g} {r}")
                                     for P in FIG7_PRESSURES for b, te in FIG7_BALLOONS.items() for r in READINGS],
     "fig08": lambda mesh="coarse": [pressure_controlled_bilayer(te, r, name=f"fig08 t^e={te:g} {r}")

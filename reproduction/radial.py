@@ -302,6 +302,27 @@ def equilibria(P, V, geometry: Geometry, material: Material, lambda_range=None,
     return roots
 
 
+def stretch_under_voltage(V, geometry: Geometry, material: Material, n: int = DEFAULT_QUADRATURE,
+                          samples: int = 4000) -> float:
+    """λ_i^V: the smallest inner stretch in equilibrium under V̄ alone (P̄ = 0), `equilibria(0, V)[0]`.
+
+    P̄(λ_i) runs up from -∞ at the compressive lock, so its first sign change on the grid of `stationary_points`
+    brackets the smallest root: one real scan, where `equilibria` first locates every limit point by complex
+    steps (a few times the cost)."""
+    lo, hi = lambda_window(geometry, material, None)
+    grid = np.geomspace(lo, hi, samples)
+    residual = pressure(grid, V, geometry, material, n)
+    above = np.nonzero(residual >= 0.0)[0]
+    if above.size == 0 or above[0] == 0:
+        raise InputError(f"no equilibrium carries P̄ = 0 at V̄ = {V} for lambda_i in ({lo:.4g}, {hi:.4g}): P̄ runs "
+                         f"from {residual[0]:.6g} to {residual[-1]:.6g} there")
+    k = int(above[0])
+    if residual[k] == 0.0:
+        return float(grid[k])
+    return float(brentq(lambda lam: float(pressure(lam, V, geometry, material, n)), grid[k - 1], grid[k],
+                        xtol=1e-14, rtol=1e-15))
+
+
 # --- the state through the wall ------------------------------------------------------------------------
 @dataclass(frozen=True)
 class RadialState:

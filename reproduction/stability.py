@@ -83,7 +83,7 @@ def loading_path(geometry: Geometry, material: Material, control: str, fixed: fl
     n = quadrature
     if control == "P":
         # the pressure-free state: the natural state without voltage, else the first equilibrium at P̄ = 0
-        start = 1.0 if fixed == 0.0 else float(radial.equilibria(0.0, fixed, geometry, material, n=n)[0])
+        start = 1.0 if fixed == 0.0 else radial.stretch_under_voltage(fixed, geometry, material, n)
         if side == "compression":
             end = lo + END_MARGIN * (start - lo)
         elif side == "extension":

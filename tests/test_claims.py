@@ -23,3 +23,22 @@ def test_claim(claim, context):
         assert row["reason"], "a documented difference needs its reason"
         assert row["finding_holds"] is True, (
             f"{claim.key}: the documented finding ({claim.finding}) no longer holds: {row['reproduced_value']}")
+
+
+def test_fig6_traced_curves_agree_with_the_claims_fresh_searches(context):
+    """Fig. 6 draws the traced curves; Sec. 4.2.2's claims read fresh searches at five walls (V̄ = 0.1 in
+    compression, V̄ = 0.3 in extension, both in the claims' store once the claims ran).  There the traced first
+    root is the fresh one, mode and stretch, to 1e-8 (each a root of the same function to 1e-10)."""
+    from reproduction import paper
+    from reproduction.claims import _traced
+
+    for V, side, key in ((0.1, "compression", "critical_in_modes"), (0.3, "extension", "critical")):
+        envelope = _traced(context, "fig06", (V, side))["envelope"]
+        for td in paper.FIG6_SAMPLES:
+            scene = (paper.de_monolayer(td, V, side) if side == "compression" else paper.de_monolayer(td, V)
+                     if td == paper.FIG5_TD else paper.de_monolayer(td, V, side, paper.PAPER_SEARCH))
+            fresh = context.stability(scene, side)[key]
+            traced = [e for e in envelope if e["td"] == pytest.approx(td, abs=1e-12)]
+            assert len(traced) == 1, f"t^d = {td}: {len(traced)} traced points"
+            assert traced[0]["m"] == fresh["m"]
+            assert traced[0]["lambda_i"] == pytest.approx(fresh["lambda_i"], abs=1e-8)

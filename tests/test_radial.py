@@ -154,6 +154,18 @@ def test_voltage_induced_stretch_and_the_papers_1014():
     assert lambda_V(0.99, 0.1) - 1 == pytest.approx(0.1**2 / 6, rel=0.05)
 
 
+def test_stretch_under_voltage_is_the_smallest_equilibrium():
+    """`stretch_under_voltage` (one scan of P̄(λ_i) and Brent) is `equilibria(0, V)[0]` (the limit points first),
+    to 1e-12, on monolayers and bilayers; past the voltage maximum at P̄ = 0 (0.645 at t^d = 0.3) no state of the
+    Gent range is held, and it says so."""
+    for geometry in (Geometry(0.3, 1.0), Geometry(0.9, 1.0), Geometry(0.9, 0.8)):
+        for V in (0.05, 0.3, 0.6):  # 0.6: three states at t^d = 0.3 and 0.9, the smallest is the one
+            expected = radial.equilibria(0.0, V, geometry, GENT)[0]
+            assert radial.stretch_under_voltage(V, geometry, GENT) == pytest.approx(expected, abs=1e-12)
+    with pytest.raises(InputError, match="no equilibrium carries"):
+        radial.stretch_under_voltage(0.66, Geometry(0.3, 1.0), GENT)
+
+
 def test_quadrature_converges():
     geometry, material = Geometry(0.5, 0.6), Material(mu_ratio=3.0)
     ref = radial.pressure(2.5, 0.4, geometry, material, n=200)
