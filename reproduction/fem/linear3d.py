@@ -27,10 +27,14 @@ LINEAR_RTOL = 1e-10  # of the Krylov solves inside Newton (quadratic convergence
 ITERATIVE_RTOL = 1e-8
 
 
-def configure(ksp, kind: str, model, prefix: str) -> None:
-    """Set `ksp` (operators already set) to the solver `kind` for the model's tangent."""
+def check(kind: str) -> None:
     if kind not in SOLVERS:
         raise InputError(f"linear solver {kind!r}: expected one of {', '.join(SOLVERS)}")
+
+
+def configure(ksp, kind: str, model, prefix: str) -> None:
+    """Set `ksp` (operators already set) to the solver `kind` for the model's tangent."""
+    check(kind)
     ksp.setOptionsPrefix(prefix)
     ksp.setType("gmres")
     ksp.setTolerances(rtol=ITERATIVE_RTOL if kind == "iterative" else LINEAR_RTOL, atol=1e-14,

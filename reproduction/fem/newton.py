@@ -55,9 +55,18 @@ def mumps_ldlt(pc, prefix: str, metis: bool = False) -> None:
     opts[f"{prefix}mat_mumps_icntl_24"] = 1  # null-pivot detection (PETSc's MatGetInertia requires it)
 
 
+def _newton_ldlt(ksp) -> None:
+    mumps_ldlt(ksp.getPC(), "balloon_newton_")
+    ksp.setFromOptions()
+
+
 class NewtonSolver:
-    def __init__(self, model, settings: NewtonSettings = NewtonSettings()):
+    """Newton on R(w) = 0 at fixed loads, and the assembly and factorisation of the tangent the path solvers use.
+    `linear_solver(ksp)` sets the KSP (its operator set) at the first tangent: by default MUMPS LDL^T."""
+
+    def __init__(self, model, settings: NewtonSettings = NewtonSettings(), linear_solver=None):
         self.model, self.settings = model, settings
+        self._linear_solver = linear_solver or _newton_ldlt
         forms = model.forms
         self.A = dolfinx.fem.petsc.create_matrix(forms["tangent"])
         self.b = dolfinx.fem.petsc.create_vector(forms["residual"])
@@ -66,8 +75,7 @@ class NewtonSolver:
         self.ksp.setOperators(self.A)
         self.ksp.setType("preonly")
         self.ksp.setOptionsPrefix("balloon_newton_")
-        mumps_ldlt(self.ksp.getPC(), "balloon_newton_")
-        self.ksp.setFromOptions()
+        self._factorisation_set = False  # at the first tangent (`tangent`)
         self.x = compat.petsc_vector(model.w)
         self.timings = {"assemble": 0.0, "solve": 0.0, "iterations": 0}
         self.assemblies = 0
@@ -88,6 +96,11 @@ class NewtonSolver:
         return b
 
     def tangent(self) -> PETSc.Mat:
+        if not self._factorisation_set:
+            # set here, not at construction: MUMPS reads its options at its first factorisation, and PETSc's
+            # debug builds (Debian 13) warn at exit about options that a solver made only to read states never used
+            self._linear_solver(self.ksp)
+            self._factorisation_set = True
         self.assemblies += 1  # which tangent the KSP holds: a stability count read from it checks this
         self.A.zeroEntries()
         dolfinx.fem.petsc.assemble_matrix(self.A, self.model.forms["tangent"], bcs=self.model.bcs)

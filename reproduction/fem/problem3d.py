@@ -47,8 +47,9 @@ class ShellProblem(BalloonProblem):
         from reproduction.fem.newton import NewtonSolver
 
         self.model, self.parameter, self.solver = model, parameter, solver
-        self.newton = NewtonSolver(model)
-        linear3d.configure(self.newton.ksp, solver, model, "shell_newton_")
+        linear3d.check(solver)
+        self.newton = NewtonSolver(model, linear_solver=lambda ksp: linear3d.configure(ksp, solver, model,
+                                                                                      "shell_newton_"))
         self.linear = linear3d.ReusedFactorisation(self.newton.ksp, solver)
         self.track, self.nev = track, nev
         self._eigen = self._harmonics = None
