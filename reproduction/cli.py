@@ -356,9 +356,10 @@ def _output_path(flag: str, value: str | None, suffix: str | None = None) -> Pat
 
 def _detect_arguments(p):
     balloon_arguments(p)
-    g = p.add_mutually_exclusive_group(required=True)
+    g = p.add_mutually_exclusive_group()
     g.add_argument("--V", type=finite, help="fixed voltage V̄ (the pressure P̄ varies)")
     g.add_argument("--P", type=finite, help="fixed pressure P̄ (the voltage V̄ varies)")
+    _control_arguments(p)
     p.add_argument("--side", choices=("compression", "extension"), default="compression",
                    help="direction along the branch: lambda_i decreasing (compression) or increasing")
     p.add_argument("--model", choices=("axisymmetric", "3d"), default=default(FemSettings, "model"),
@@ -371,9 +372,8 @@ def _detect_arguments(p):
 
 @command("detect", "bifurcations and folds of the fundamental branch by finite elements and SLEPc", _detect_arguments)
 def _detect(args):
-    loading = _control(args)
-    scene = scene_from(args, ("fem",), Loading(control=loading.control, V=loading.V, P=loading.P, side=args.side),
-                       fem=FemSettings(model=args.model, mesh=args.mesh, K=args.K))
+    loading = dataclasses.replace(_control(args), side=args.side)
+    scene = scene_from(args, ("fem",), loading, fem=FemSettings(model=args.model, mesh=args.mesh, K=args.K))
     xdmf = _output_path("--xdmf", args.xdmf, ".xdmf")
     try:
         importlib.import_module("reproduction.fem.model")  # dolfinx, PETSc: fail here, with the reason

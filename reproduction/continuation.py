@@ -53,7 +53,9 @@ when `stop(point)` says so.  `safeguards=False` keeps only the halving on correc
 algorithm, to show what the safeguards prevent).
 
 Newton convergence: ||F|| <= atol, or ||F|| <= rtol ||F(prediction)||, or a step below stol (in the
-arclength metric) with ||F|| <= 1e3 atol (the residual's rounding floor on fine meshes and large stretches).
+arclength metric) with ||F|| <= 1e3 atol (the residual's rounding floor on fine meshes and large stretches), or,
+for a located point only, ||F|| <= 10 atol once an iteration no longer halves it (at a bifurcation the tangent
+is singular and the steps are rounding noise along the null vector: the necking under volume control).
 
 Events (BifurcationKit's test functions).  An `Event` gives labelled scalars at each point (for the balloon the
 eigenvalue of the tangent nearest zero for each Legendre mode m); they are recorded as columns "name:label".
@@ -266,14 +268,16 @@ def _angle(problem, s: Settings, a: tuple, b: tuple) -> float:
     return math.acos(max(-1.0, min(1.0, c)))
 
 
-def _converged(norm: float, r0: float, step: float, iteration: int, s: Settings) -> bool:
+def _converged(norm: float, r0: float, step: float, iteration: int, s: Settings, stalled: bool = False) -> bool:
     """||F|| <= max(atol, rtol ||F_pred||) (after one iteration unless already below atol), or a step below
-    stol with ||F|| <= 1e3 atol (the residual has reached its rounding floor)."""
+    stol with ||F|| <= 1e3 atol (the residual has reached its rounding floor), or, where the tangent is singular
+    (`stalled`: a located bifurcation, whose Newton steps are rounding noise along the null vector and so never
+    shrink), a residual within 10 atol that the last iteration did not halve."""
     if norm <= s.atol:
         return True
     if iteration == 0:
         return False
-    return norm <= s.rtol * r0 or (step <= s.stol and norm <= 1e3 * s.atol)
+    return norm <= s.rtol * r0 or (step <= s.stol and norm <= 1e3 * s.atol) or (stalled and norm <= 10 * s.atol)
 
 
 @dataclass
@@ -335,13 +339,13 @@ def bordered_newton(problem, x: np.ndarray, p: float, direction: tuple[np.ndarra
     reuse = s.reuse_factorisation
     r = problem.residual(x, p)
     r0 = norm = _residual_norm(problem, r)
-    slope, step, fresh, refresh = None, math.inf, 0, factor is None
+    slope, step, fresh, refresh, stalled = None, math.inf, 0, factor is None, False
     on_plane = start is None  # from elsewhere, the first iteration moves onto the hyperplane (N = 0 after it)
     limit = 3 * s.max_iterations if reuse else s.max_iterations
     for it in range(limit + 1):
         if not math.isfinite(norm) or norm > s.divergence * max(r0, s.atol):
             raise ConvergenceError(f"corrector diverged near p = {p:.8g} (residual {norm:.3e} from {r0:.3e})")
-        if (slope is not None or reuse) and on_plane and _converged(norm, r0, step, it, s):
+        if (slope is not None or reuse) and on_plane and _converged(norm, r0, step, it, s, stalled):
             return _finish(problem, s, x, p, it, direction, slope, fresh, tangent)
         if it == limit or fresh > s.max_iterations:
             break
@@ -352,7 +356,7 @@ def bordered_newton(problem, x: np.ndarray, p: float, direction: tuple[np.ndarra
         if not chord:
             # the tangent at the current iterate: J tx' + F_p tp' = 0, oriented like the predictor direction
             slope = _oriented(problem, s, b, direction)
-            if not reuse and on_plane and _converged(norm, r0, step, it, s):  # the prediction solves F = 0
+            if not reuse and on_plane and _converged(norm, r0, step, it, s, stalled):  # the prediction solves F = 0
                 return _Correction(x, p, it, slope, None, fresh)
         N = s.state_weight * problem.inner(tx, x - x_pred) + tp * (p - p_pred)
         denom = tp - s.state_weight * problem.inner(tx, b)
@@ -366,6 +370,7 @@ def bordered_newton(problem, x: np.ndarray, p: float, direction: tuple[np.ndarra
             refresh = True  # the old factors made it worse: undo the step, refactorise
             continue
         refresh = reuse and norm_new > s.contraction * norm
+        stalled = not tangent and norm_new > 0.5 * norm  # a located point: its tangent may be singular
         x, p, r, norm = x + dx, p + dp, r_new, norm_new
         step = arclength_norm(problem, s, dx, dp)
         on_plane = True

@@ -533,11 +533,14 @@ class Scene:
         ld = self.loading
         if not self.geometry.has_de_layer and (ld.charge != 0.0 or ld.control == "Q" or ld.breakdown is not None):
             raise InputError("a charge or a breakdown field needs a DE layer: t^d = 1 is the elastic monolayer")
-        if self.needs_finite_elements and (ld.held not in ("P", "V") or (ld.control not in ("P", "V")
-                                                                         and self.fem.model != "axisymmetric")):
-            raise InputError("the finite-element detection steps P̄ at fixed V̄, V̄ at fixed P̄, and (axisymmetric "
-                             "model) Q̄ at fixed P̄ or the gas amount or the volume at fixed V̄: a path at a held "
-                             "charge, gas amount or volume is not built")
+        bordered = ld.held not in ("P", "V") or ld.control not in ("P", "V")
+        if self.needs_finite_elements and bordered and (
+                (ld.held not in ("P", "V") and ld.control not in ("P", "V")) or self.fem.model != "axisymmetric"
+                or "postbuckling" in self.asks):
+            raise InputError("the finite-element paths step P̄ at fixed V̄ or V̄ at fixed P̄, and (the axisymmetric "
+                             "detection, the fem ask) Q̄ at fixed P̄, the gas amount or the volume at fixed V̄, or P̄ "
+                             "at a fixed charge, V̄ at a fixed gas amount: a path with two such controls, in the 3D "
+                             "model or along post-buckling branches is not built")
 
     # --- which physics is present -------------------------------------------------------------
     @property

@@ -24,7 +24,7 @@ from reproduction.fem import controls  # noqa: E402
 from reproduction.fem.continuation_problem import BalloonProblem, ramp  # noqa: E402
 from reproduction.fem.mesh import Density  # noqa: E402
 from reproduction.fem.model import BalloonModel, ModelOptions  # noqa: E402
-from reproduction.scene import Geometry, Material  # noqa: E402
+from reproduction.scene import Geometry, Loading, Material  # noqa: E402
 
 BILAYER = Geometry(0.9, 0.9)
 MAT = Material(mu_ratio=10.0)
@@ -130,13 +130,10 @@ def test_voltage_maximum_is_unstable_under_voltage_and_stable_under_charge_contr
     assert np.all(n_Q[clear] == n[clear] - past)
 
 
-def test_the_necked_branch_is_unstable_under_pressure_and_stable_under_charge_control(tmp_path):
-    """Liang & Cai (2015, a membrane) find the bifurcated shapes unstable under pressure or voltage control and
-    stable under charge or gas-mass control.  The DE monolayer t^d = 0.9 of Fig. 12 (V̄ = 0.3, both signs of
-    delta A, coarse mesh): past the necking (|A| > 0.005) every point has one unstable direction under P̄ and V̄
-    and none when the charge replaces the voltage; with the gas (no reservoir) replacing the pressure the necked
-    shape is stable at first and unstable from |A| about 0.02-0.03 on (found: so a thick wall keeps Liang & Cai's
-    charge statement, and their gas statement only near the bifurcation)."""
+@pytest.fixture(scope="module")
+def necked_branches(tmp_path_factory):
+    """The two necked branches of Fig. 12 (DE monolayer t^d = 0.9, V̄ = 0.3, both signs of delta A, coarse mesh),
+    counted under charge and gas control too: (the answer, [Branch])."""
     from pathlib import Path
 
     from reproduction import paper, pipeline
@@ -144,16 +141,69 @@ def test_the_necked_branch_is_unstable_under_pressure_and_stable_under_charge_co
     from reproduction.store import Store
 
     scene = paper.postbuckling_scene(1.0, side="extension", mesh="coarse", controls=("Q", "gas"))
-    answer = pipeline.run(scene, Store(tmp_path))["postbuckling"]["extension"]
-    assert answer["m"] == 1 and len(answer["branches"]) == 2
-    for run in answer["branches"]:
-        branch = Branch.load(Path(run["csv"]).with_suffix(""))
+    answer = pipeline.run(scene, Store(tmp_path_factory.mktemp("necked")))["postbuckling"]["extension"]
+    return answer, [Branch.load(Path(run["csv"]).with_suffix("")) for run in answer["branches"]]
+
+
+def test_the_necked_branch_is_unstable_under_pressure_and_stable_under_charge_control(necked_branches):
+    """Liang & Cai (2015, a membrane) find the bifurcated shapes unstable under pressure or voltage control and
+    stable under charge or gas-mass control.  The DE monolayer t^d = 0.9 of Fig. 12 (V̄ = 0.3, both signs of
+    delta A, coarse mesh): past the necking (|A| > 0.005) every point has one unstable direction under P̄ and V̄
+    and none when the charge replaces the voltage; with the gas (no reservoir) replacing the pressure the necked
+    shape is stable at first and unstable from |A| about 0.02-0.03 on (found: so a thick wall keeps Liang & Cai's
+    charge statement, and their gas statement only near the bifurcation: the normal form's test below says why)."""
+    answer, branches = necked_branches
+    assert answer["m"] == 1 and len(branches) == 2
+    for branch in branches:
         A = np.abs(branch.column("A"))
         necked = A > 0.005
         assert necked.sum() >= 10 and A.max() > 0.25
         n, n_Q, n_gas = (branch.column(c)[necked] for c in ("n_unstable", "n_unstable_Q", "n_unstable_gas"))
         assert np.all(n == 1) and np.all(n_Q == 0)
         assert np.all(n_gas[A[necked] < 0.015] == 0) and np.all(n_gas[A[necked] > 0.05] == 1)
+
+
+def test_normal_forms_under_volume_and_gas_control_predict_the_necked_branch(necked_branches):
+    """The necking of Fig. 12 detected along paths that step P̄, the volume v̄ and the gas amount n̄ = P̄ v̄ (no
+    reservoir), V̄ = 0.3 held: one state, and three normal forms, the last two by the bordered solve
+    (`normal_form.koiter` on a `ControlledProblem`).  A control re-parametrises the same states (V̄ is held in
+    all three), so each predicts the curvature of its own load along the branch that pressure control followed:
+    the imperfect branches' P̄, v̄ and n̄ fitted as y_0 + alpha/A + kappa A^2 + q A^4 over 0.01 <= A <= 0.05 give
+    kappa within 5 % (found: 3 %, 3 %, 1 %).  Pressure control sees a supercritical pitchfork (P̄ falls along the
+    path there, and so does P̄ on the branch), volume and gas control a subcritical one (v̄ and n̄ rise along the
+    path and fall on the branch).  So under gas control the perfect necked branch is unstable; the stable
+    necked states of the Liang & Cai test are the imperfect branch's, up to its limit point in n̄ (the largest
+    n̄ on it), where the gas count turns from 0 to 1."""
+    from reproduction import pipeline
+    from reproduction.scene import FemSettings, Loading, Scene
+
+    def first(control, **loading):
+        scene = Scene(Geometry(0.9, 1.0), Material(), Loading(control=control, V=0.3, side="extension", **loading),
+                      asks=("fem",), fem=FemSettings(mesh="coarse"))
+        return pipeline.fem(scene)["extension"]["first"]
+
+    found = {"P": first("P"), "volume": first("volume"), "gas": first("gas", reservoir=0.0)}
+    _, branches = necked_branches
+    loads = {"P": lambda b: b.column("P"), "volume": lambda b: b.column("cavity_volume") / controls.VOLUME_UNIT,
+             "gas": lambda b: b.column("P") * b.column("cavity_volume") / controls.VOLUME_UNIT}
+    kinds = {"P": "pitchfork-supercritical", "volume": "pitchfork-subcritical", "gas": "pitchfork-subcritical"}
+    for control, event in found.items():
+        assert event["m"] == 1 and event["kind"] == kinds[control]
+        assert event["lambda_i"] == pytest.approx(found["P"]["lambda_i"], abs=1e-6)
+        form = event["normal_form"]
+        assert form["second_order_residual"] < 1e-4 and abs(form["a3"]) < 1e-6 * abs(form["b4"])
+        kappa = form["curvature_d2p_dA2"] / 2
+        for branch in branches:
+            A, y = np.abs(branch.column("A")), loads[control](branch)
+            near = (A >= 0.01) & (A <= 0.05)
+            X = np.column_stack([np.ones(near.sum()), 1 / A[near], A[near] ** 2, A[near] ** 4])
+            coef, *_ = np.linalg.lstsq(X, y[near], rcond=None)
+            assert coef[2] == pytest.approx(kappa, rel=0.05), control
+    for branch in branches:
+        A, n, n_gas = np.abs(branch.column("A")), loads["gas"](branch), branch.column("n_unstable_gas")
+        necked = A > 0.005
+        k = int(np.argmax(np.where(necked, n, -np.inf)))  # the imperfect branch's limit point in n̄
+        assert np.all(n_gas[necked & (A < A[k])] == 0) and np.all(n_gas[necked & (A > A[k])] == 1)
 
 
 def test_counted_controls_are_checked_in_the_scene():
@@ -268,8 +318,8 @@ def test_volume_controlled_path_is_the_same_on_two_ranks(volume_path):
 def test_detection_along_a_charge_controlled_path_finds_the_necking_of_the_voltage_path():
     """The DE monolayer t^d = 0.9 at P̄ = 0: stepping the charge visits the states the voltage path visits, so
     the finite-element detection (SLEPc's m >= 1 eigenvalues, which a control does not change) finds the same
-    first bifurcation, the necking m = 1, at the same state; the charge path has no fold there, and the normal form,
-    whose second-order correction a control changes, is not claimed."""
+    first bifurcation, the necking m = 1, at the same state; the charge path has no fold there.  Its normal form is
+    the bordered one (the freed load V̄): a pitchfork, its second-order correction solved."""
     from reproduction import pipeline
     from reproduction.scene import FemSettings, Loading, Scene
 
@@ -281,7 +331,7 @@ def test_detection_along_a_charge_controlled_path_finds_the_necking_of_the_volta
     assert v["m"] == q["m"] == 1 and by_charge["status"] == "bifurcation found"
     assert q["lambda_i"] == pytest.approx(v["lambda_i"], abs=1e-5)
     assert q["V"] == pytest.approx(v["V"], abs=1e-6) and q["P"] == pytest.approx(0.0, abs=1e-9)
-    assert q["Q"] > 0 and q["kind"] is None and "not computed" in q["normal_form"]["reason"]
+    assert q["Q"] > 0 and q["kind"].startswith("pitchfork") and q["normal_form"]["second_order_residual"] < 1e-4
     assert by_charge["folds"] == []
 
 
@@ -301,3 +351,67 @@ def test_detection_along_a_gas_controlled_path_reports_its_fold():
     lo, hi = found["lambda_i_bracket"]
     assert found["kind"] == "maximum" and lo - 0.005 < fold < hi + 0.005
     assert found["gas"] == pytest.approx(gas(fold), rel=3e-3)
+
+
+# --- paths at a held charge or gas amount (controlled_problem.holding) ------------------------------------------
+def _held_path(loading, flags=None):
+    """The DE monolayer t^d = 0.9 on the coarse mesh along a path at a held charge or gas amount: (the `fem` answer,
+    the radial states under the same loading at the path's lambda_bar, its radial limit points).  With `flags`
+    the answer is the command line's (`detect ... --points --json`)."""
+    from reproduction import controls as radial_controls
+    from reproduction import pipeline
+    from reproduction.scene import FemSettings, Scene
+
+    g, mat = Geometry(0.9, 1.0), Material()
+    if flags is None:
+        answer = pipeline.fem(Scene(g, mat, loading, asks=("fem",), fem=FemSettings(mesh="coarse")))["extension"]
+    else:
+        done = subprocess.run([sys.executable, "-m", "reproduction", "detect", "--td", "0.9", "--te", "1", *flags,
+                               "--side", "extension", "--mesh", "coarse", "--points", "--json"],
+                              capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stderr[-2000:]
+        answer = json.loads(done.stdout)
+    lam = np.array([p["lambda_bar"] for p in answer["points"]])
+    return answer, radial_controls.states(lam, loading, g, mat), radial_controls.limit_points(loading, g, mat,
+                                                                                           loading.lambda_range)
+
+
+def _column(answer, key):
+    return np.array([p[key] for p in answer["points"]])
+
+
+def test_a_held_charge_loaded_by_pressure_follows_the_radial_solution_to_its_pressure_maximum():
+    """The DE monolayer t^d = 0.9 with the charge Q̄ = 0.3 on its electrodes, inflated by the pressure: the path
+    brings Q̄ there at P̄ = 0, then steps P̄ with the charge held (V̄ free).  Its states are the radial ones at that
+    charge (`reproduction.controls`: P̄ and V̄ to 1e-3, found 2e-4), and its pressure maximum, a fold of the stepped
+    load, is the radial one at fixed Q̄ (bracketed by two points of the path; P̄ within 0.3 %)."""
+    answer, states, (peak,) = _held_path(Loading(control="P", Q=0.3, side="extension", lambda_range=(0.9, 1.8)))
+    assert answer["fixed"] == {"Q": 0.3} and peak["kind"] == "maximum"
+    for key in ("P", "V"):
+        assert np.max(np.abs(_column(answer, key) - states[key])) < 1e-3
+    (fold,) = answer["folds"]
+    lo, hi = fold["lambda_i_bracket"]
+    assert fold["kind"] == "maximum" and lo - 0.005 < peak["lambda_i"] < hi + 0.005
+    assert fold["P"] == pytest.approx(peak["P"], rel=3e-3)
+
+
+def test_a_held_gas_amount_actuated_by_voltage_passes_its_voltage_maximum_and_necks():
+    """A fixed amount of gas n̄ = 0.5 with a reservoir v̄_res = 10, actuated by the voltage: the path brings n̄
+    there at V̄ = 0, then steps V̄ with the gas held (P̄ free).  The pressure is the gas's (n̄/(v̄_cav + v̄_res), 1e-5),
+    the voltage the radial one at that gas amount (0.2 % above V̄ = 0.1, where V̄ = sqrt(...) is no longer
+    sensitive to the mesh's stretch), the voltage maximum a fold of the path around the radial one, and past it the
+    balloon necks (m = 1), with the normal form of the bordered problem.  Asked on the command line."""
+    loading = Loading(control="V", gas_amount=0.5, reservoir=10.0, side="extension")
+    answer, states, limits = _held_path(loading, ["--gas-amount", "0.5", "--reservoir", "10"])
+    assert answer["fixed"] == {"gas": 0.5}
+    P, V = _column(answer, "P"), _column(answer, "V")
+    assert np.max(np.abs(P - states["P"])) < 1e-5
+    assert np.max(np.abs(V - states["V"])[V > 0.1]) < 2e-3 * V.max()
+    peak = next(lp for lp in limits if lp["kind"] == "maximum")
+    (fold,) = answer["folds"]
+    lo, hi = fold["lambda_i_bracket"]
+    assert fold["kind"] == "maximum" and lo - 0.005 < peak["lambda_i"] < hi + 0.005
+    assert fold["V"] == pytest.approx(peak["V"], rel=2e-3)
+    first = answer["first"]
+    assert first["m"] == 1 and first["lambda_i"] > peak["lambda_i"] and first["kind"].startswith("pitchfork")
+    assert first["normal_form"]["second_order_residual"] < 1e-4

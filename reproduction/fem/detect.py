@@ -62,9 +62,9 @@ def _check(scene, side: str) -> None:
     ld = scene.loading
     if scene.fem.model != "axisymmetric":
         raise InputError(f"fem.model = {scene.fem.model!r}: the axisymmetric detection does not do the 3D model")
-    if ld.held not in ("P", "V"):
-        raise InputError(f"control {ld.control!r} at a held {ld.held}: the finite-element detection steps a load at "
-                         "fixed P̄ or V̄ (a path at a held charge, gas amount or volume is not built)")
+    if ld.held not in ("P", "V") and ld.control not in ("P", "V"):
+        raise InputError(f"control {ld.control!r} at a held {ld.held}: the finite-element detection steps one of "
+                         "the charge, the gas amount or the volume at a held P̄ or V̄, or P̄ or V̄ at a held one")
     if side not in ("compression", "extension"):
         raise InputError(f"side {side!r}: expected compression or extension")
     if ld.control in INFLATING_CONTROLS and side != "extension":
@@ -96,10 +96,8 @@ def classify(found: continuation.Located, problem, direction: float, forms=None)
         return {**out, "dload_sign_change": bool(found.turned)}
     pair = min((q for q in problem.spectrum(found.x, found.p).pairs if q.mode == m), key=lambda q: abs(q.value))
     out.update(m=m, purity=pair.purity, imperfect=imperfect(found))
-    if hasattr(problem, "control"):  # a controlled path: its stepped load, and no normal form (docstring)
-        reason = (f"not computed under {problem.control} control: the second-order correction has m = 0 content, "
-                  "which the control changes (the bordered solve is not built)")
-        return {**out, problem.control: float(found.p), "kind": None, "normal_form": {"reason": reason}}
+    if hasattr(problem, "control"):  # a bordered path: its stepped load too (the normal form is the bordered one)
+        out[problem.stepped] = float(found.p)
     vector = pair.vector * np.sign(pair.legendre[m])  # c_m > 0: the sign of a +delta A imperfection
     form = normal_form.koiter(problem, found.x, found.p, vector, direction, forms)
     return {**out, "kind": form["kind"], "normal_form": form}
@@ -141,7 +139,7 @@ def detect(scene, side: str, log=None, xdmf: str | None = None, comm=MPI.COMM_WO
     problem, result, modes, (lo, hi) = path.problem, path.result, path.modes, path.window
     model, f, load = problem.model, scene.fem, scene.loading.control
     other, fixed = scene.loading.held, scene.loading.fixed
-    controlled = load not in ("P", "V")
+    controlled = hasattr(problem, "control")  # a bordered path: its folds are those of the stepped load
     folds, bifurcations, first = [], [], None
     forms = None
     for event in result.located:  # in the order met along the path
@@ -149,7 +147,7 @@ def detect(scene, side: str, log=None, xdmf: str | None = None, comm=MPI.COMM_WO
             break
         if not lo <= event.data["lambda_bar"] <= hi or (event.label == "0" and event.kind == "near miss"):
             continue  # outside the window, or a flat stretch of the load (not a fold)
-        if event.label != "0" and forms is None and not controlled:  # no normal form under a control
+        if event.label != "0" and forms is None:
             from reproduction.fem.normal_form import NormalForm
 
             forms = NormalForm(model)
@@ -158,8 +156,7 @@ def detect(scene, side: str, log=None, xdmf: str | None = None, comm=MPI.COMM_WO
         (folds if event.label == "0" else bifurcations).append(found)
         if event.label != "0" and first is None:
             first = event
-        kind = (f"bifurcation m = {event.label} ({found['kind'] or 'kind not computed under this control'})"
-                if event.label != "0" else "fold")
+        kind = f"bifurcation m = {event.label} ({found['kind']})" if event.label != "0" else "fold"
         log(f"  {kind} at {load}̄ = {found[load]:.8f}, lambda_i = {found['lambda_i']:.6f}"
             + ("" if found["sign_change"] else f" (near miss, gap {found['eigenvalue_gap']:.3g})"))
     if controlled:  # the folds of the stepped load: where the continuation's dp/ds changed sign
@@ -205,7 +202,7 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
     ramped first) until the stretch window ends or the bifurcations `detect` looks for are found (`log(text)`
     takes the set-up line; `quiet`: no progress lines)."""
     from reproduction.fem.continuation_problem import BalloonProblem, model_for, ramp
-    from reproduction.fem.controlled_problem import ControlledProblem
+    from reproduction.fem.controlled_problem import ControlledProblem, holding
 
     _check(scene, side)
     ld, f = scene.loading, scene.fem
@@ -213,20 +210,23 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
     start = time.perf_counter()
     model = model_for(scene, comm, mesh)
     other, fixed = ld.held, ld.fixed
-    controlled = load not in ("P", "V")
+    controlled, holds = load not in ("P", "V"), other not in ("P", "V")
     problem = BalloonProblem(model, other if controlled else load, track=0, nev=f.nev)
     log(f"detect: {model.n_dofs} DOFs, mesh {f.mesh if mesh is None else mesh}, set up in "
         f"{time.perf_counter() - start:.1f} s")
     # the fixed load first, at zero of the stepped one
-    if fixed != 0.0:
+    if fixed != 0.0 and not holds:
         ramp(problem, other, fixed)
     x0, p0 = problem.state(), 0.0
     if controlled:   # the freed load joins the unknowns; the path starts at the state reached
         problem = ControlledProblem(problem, load, ld.reservoir)
         x0, p0 = problem.state(), problem.parameter_value()
+    elif holds:      # a held charge or gas amount, reached at zero of the stepped load, then P̄ or V̄ stepped
+        problem = holding(problem, other, fixed, load, ld.reservoir, quiet)
+        x0, p0 = problem.state(), 0.0
     lo, hi = stretch_window(scene)
     direction = -1 if side == "compression" else 1
-    modes = modes_event(problem, with_m0=not controlled)
+    modes = modes_event(problem, with_m0=not (controlled or holds))
 
     def bifurcation(event) -> bool:
         return event.label != "0" and lo <= event.data["lambda_bar"] <= hi

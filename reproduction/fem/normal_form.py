@@ -18,7 +18,9 @@ assembled scalars, g an assembled vector, the two solves use the Newton factoris
 and dD2Π/dp is a central difference, exact because Π is linear in P̄ and quadratic in V̄.  For an odd mode the
 mirror symmetry of the mesh makes a3 vanish to rounding; `kind` calls the point transcritical only where the cubic
 term outweighs the quartic one at amplitudes above `AMPLITUDE_RESOLUTION`, and a pitchfork subcritical when its
-branch bends back to the loads the path has passed.
+branch bends back to the loads the path has passed.  Along a path that steps a charge, a gas amount or a volume
+(`controlled_problem.ControlledProblem`) the same coefficients come from the bordered system of the control
+(`koiter`; docs/incremental.md §10), and p is the control's parameter.
 """
 
 from __future__ import annotations
@@ -68,25 +70,39 @@ class NormalForm:
 
 
 def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float, forms: NormalForm | None = None) -> dict:
-    """The normal form at the bifurcation (x, p) of the fundamental branch of `problem` (a
-    `continuation_problem.BalloonProblem`, p its load), phi its null vector (owned entries, as `EigenSolver`
-    gives it), `direction` the sign of dp along the path there.  Returns plain data: a3, b4, c2 (module
-    docstring; c2 / phi^T M phi is the eigenvalue's dmu/dp), the checks phi^T K phi / phi^T M phi (the
-    eigenvalue, ~0) and |K v_2 + g/2| / |g| (~0), the
-    predicted branch slope dp/da (transcritical) or curvature d2p/da2 (pitchfork) per unit of phi's amplitude a
-    and per unit of the paper's A (A = a (max phi_R - min phi_R) on the outer surface for small a), and `kind`."""
-    model, comm = problem.model, problem.model.comm
+    """The normal form at the bifurcation (x, p) of the fundamental branch of `problem`, phi its null vector (owned
+    entries, as `EigenSolver` gives it), `direction` the sign of dp along the path there.
+
+    `problem` is a `continuation_problem.BalloonProblem` (p its load, P̄ or V̄) or a
+    `controlled_problem.ControlledProblem` (p the charge, gas amount or volume; x carries the freed load s).  Under
+    a control the second-order correction and the path's tangent solve the bordered system [[K, b], [a^T, c]] of
+    the control's equation (docs/incremental.md §10): (v_2, s_2) from the right-hand side -(g, r G)/2, with
+    G = d(D2Π[phi, phi])/ds at fixed w and r the row's scale (`ControlledProblem.row_scale`); then
+    b4 = D4Π + 6 (v_2 . g + s_2 G) and c2 = g . w' + G s' + H along the controlled tangent (w', s'), H = 0 but
+    where the control is held and p is a load stepped against it (then H = d(D2Π[phi, phi])/dp at fixed w and s).
+    Without a control s is p, s_2 = 0, s' = 1 and H = 0: the formulas of the module docstring.
+
+    Returns plain data: a3, b4, c2 (c2 / phi^T M phi is the eigenvalue's dmu/dp), the checks phi^T K phi /
+    phi^T M phi (the eigenvalue, ~0) and |K v_2 + b s_2 + g/2| / |g| (~0), the predicted branch slope dp/da
+    (transcritical) or curvature d2p/da2 (pitchfork) per unit of phi's amplitude a and per unit of the paper's A
+    (A = a (max phi_R - min phi_R) on the outer surface for small a), and `kind`."""
+    controlled = hasattr(problem, "control")
+    base = problem.base if controlled else problem
+    w, s = problem.split(x) if controlled else (x, p)
+    if controlled:
+        problem.load(x, p)  # the stepped load too, where the control is held
+    model, comm = base.model, base.model.comm
     forms = forms or NormalForm(model)
     dot = lambda a, b: comm.allreduce(float(np.dot(a, b)), op=MPI.SUM)
     phi = np.asarray(phi[: model.n_owned], dtype=float)
-    solve = problem.jacobian(x, p)  # K at the critical state, factorised (pinned: see `continuation_problem`)
+    solve = base.jacobian(w, s)  # K at the critical state, factorised (pinned: see `continuation_problem`)
     forms.phi.x.array[: model.n_owned] = phi
     forms.phi.x.scatter_forward()
-    Mphi = problem._mass_block(phi[:, None])[:, 0]
+    Mphi = base._mass_block(phi[:, None])[:, 0]
     phi_M_phi = dot(phi, Mphi)
-    translation = problem._translation
-    Mt = problem._mass_block(translation[:, None])[:, 0]
-    fixed = problem._fixed_dofs()
+    translation = base._translation
+    Mt = base._mass_block(translation[:, None])[:, 0]
+    fixed = base._fixed_dofs()
 
     def complement(y: np.ndarray) -> np.ndarray:
         """y M-orthogonal to phi and to the translation (where K^+ acts)."""
@@ -104,20 +120,43 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float, 
         """K^+ f for a force f orthogonal to the translation."""
         return complement(solve([free(f)])[0])
 
-    a3, d2, d4 = forms.scalar("d3"), forms.scalar("d2"), forms.scalar("d4")  # at (x, p): `jacobian` loaded it
-    g = forms.vector("g", problem._rhs.duplicate())
-    v2 = -0.5 * inverse(g)
-    b4 = d4 + 6.0 * dot(v2, g)
-    w0 = inverse(-problem.dF_dp(x, p))  # the fundamental branch's dw/dp
-    h = 0.125
-    problem.load(x, p + h)
-    up = forms.scalar("d2")
-    problem.load(x, p - h)
-    c2 = dot(g, w0) + (up - forms.scalar("d2")) / (2 * h)
-    problem.load(x, p)
-    # K v_2 = -g/2 on the complement: K_pinned acts as K on v_2 shifted to a zero pinned entry, off the pin
-    Kv2 = problem._matrix_block(problem.newton.A, (v2 - translation * problem._pin_values(v2[:, None])[0])[:, None])
-    r, g_free = free(Kv2[:, 0]) + 0.5 * free(g), free(g)
+    a3, d2, d4 = forms.scalar("d3"), forms.scalar("d2"), forms.scalar("d4")  # at (w, s): `jacobian` loaded it
+    g = forms.vector("g", base._rhs.duplicate())
+    def load_derivative(view, value: float) -> float:
+        """d(D2Π[phi, phi])/d(the load of `view`) at fixed w: a central difference, exact since Π is linear in
+        P̄ and quadratic in V̄."""
+        h = 0.125
+        view.load(w, value + h)
+        up = forms.scalar("d2")
+        view.load(w, value - h)
+        down = forms.scalar("d2")
+        view.load(w, value)
+        return (up - down) / (2 * h)
+
+    G = load_derivative(base, s)
+    # holding a control, p is a load of Π too (P̄ at a held charge, V̄ at a held gas amount)
+    H = load_derivative(problem.stepper, p) if controlled and problem.stepper is not None else 0.0
+    if controlled:
+        b, a, c = problem._border()
+        z_b = inverse(b)
+        schur = c - dot(a, z_b)
+
+        def bordered(f: np.ndarray, f_s: float) -> tuple[np.ndarray, float]:
+            z = inverse(f)
+            y_s = (f_s - dot(a, z)) / schur
+            return z - z_b * y_s, y_s
+
+        v2, s2 = bordered(-0.5 * g, -0.5 * problem.row_scale() * G)
+        dF_w, dF_s = problem.split(problem.dF_dp(x, p))
+        w1, s1 = bordered(-dF_w, -dF_s)
+    else:
+        b, v2, s2 = 0.0, -0.5 * inverse(g), 0.0
+        w1, s1 = inverse(-base.dF_dp(w, s)), 1.0  # the fundamental branch's dw/dp
+    b4 = d4 + 6.0 * (dot(v2, g) + s2 * G)
+    c2 = dot(g, w1) + G * s1 + H
+    # K v_2 = -g/2 - b s_2 on the complement: K_pinned acts as K on v_2 shifted to a zero pinned entry, off the pin
+    Kv2 = base._matrix_block(base.newton.A, (v2 - translation * base._pin_values(v2[:, None])[0])[:, None])[:, 0]
+    r, g_free = free(Kv2 + b * s2) + 0.5 * free(g), free(g)
     _, uR = model.radial_profile(phi, OUTER)
     spread = float(np.max(uR) - np.min(uR))
     out = {"a3": a3, "b4": b4, "c2": c2, "eigenvalue": d2 / phi_M_phi, "phi_M_phi": phi_M_phi,
