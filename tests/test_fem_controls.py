@@ -235,7 +235,7 @@ def _controlled_path(control, stop_at, V=0.0, reservoir=0.0, ds_max=0.05):
         ramp(BalloonProblem(model, "P", track=0), "V", V)
     problem = ControlledProblem(BalloonProblem(model, "P", track=0, nev=4), control, reservoir)
     s = continuation.Settings(ds=0.02, ds_max=ds_max, direction=1, max_steps=120)
-    result = continuation.pseudo_arclength(problem, problem.state(), problem.parameter_value(), s, quiet=True,
+    result = continuation.pseudo_arclength(problem, problem.state(), problem.p, s, quiet=True,
                                            stop=lambda pt: pt.data["lambda_bar"] > stop_at)
     assert result.status == "stopped"
     return g, mat, result.branch

@@ -389,20 +389,24 @@ class BalloonProblem:
 
 def ramp(problem: BalloonProblem, load: str, target: float, quiet: bool = True) -> np.ndarray:
     """The state with the load `load` ("P" or "V") brought from its current value to `target`, the other held
-    (natural continuation in three steps at least, halved on failure).  The problem is left at that state with
-    its own parameter unchanged."""
+    (`natural_to`).  The problem is left at that state with its own parameter unchanged."""
+    return natural_to(problem.with_parameter(load), target, load, quiet)
+
+
+def natural_to(problem, target: float, name: str, quiet: bool = True) -> np.ndarray:
+    """The state with the problem's own parameter (`problem.p`, named `name`) brought from its current value to
+    `target` by natural continuation (three steps at least, halved on failure); the problem is left there."""
     from reproduction import continuation
 
-    ramped = problem.with_parameter(load)
-    start = ramped.p
+    start = problem.p
     if target == start:
         return problem.state()
     span = abs(target - start)
     s = continuation.Settings(ds=span / 3, ds_max=span, ds_min=span * 1e-4, direction=1 if target > start else -1)
-    result = continuation.natural(ramped, ramped.state(), start, target, s, label=f"{load} ramp", quiet=quiet)
+    result = continuation.natural(problem, problem.state(), start, target, s, label=f"{name} ramp", quiet=quiet)
     if result.status != "reached end":
-        raise ConvergenceError(f"the {load}̄ ramp to {target:g} stopped at {load}̄ = {result.branch[-1].p:.6g}: "
+        raise ConvergenceError(f"the {name} ramp to {target:g} stopped at {name} = {result.branch[-1].p:.6g}: "
                                f"{result.status}")
     x = result.branch.state(-1)
-    ramped.load(x, target)
+    problem.load(x, target)
     return x

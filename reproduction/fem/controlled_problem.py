@@ -63,7 +63,7 @@ class ControlledProblem:
                 raise InputError(f"holding the {control} control frees {self.freed}̄: the load to step is the other "
                                  f"one ({'V' if self.freed == 'P' else 'P'}), not {step!r}")
             self.stepper = base.with_parameter(step)
-            self.held_value = self.parameter_value()  # before `step` is set: the control's own value
+            self.held_value = self.p  # before `step` is set: the control's own value
             self.step = self.stepped = step
 
     # --- state ------------------------------------------------------------------------------------------------
@@ -81,7 +81,8 @@ class ControlledProblem:
         """The model's current state and freed load as x."""
         return self.join(self.model.get_state(), self.base.p)
 
-    def parameter_value(self) -> float:
+    @property
+    def p(self) -> float:
         """The control's parameter at the model's current state (Q̄, n̄ or v̄); holding it, the stepped load."""
         m = self.model
         if self.step is not None:
@@ -203,20 +204,9 @@ class ControlledProblem:
 
 def holding(base, control: str, value: float, step: str, reservoir: float = 0.0, quiet: bool = True):
     """The path that steps `step` (P̄ at a held charge, V̄ at a held gas amount or volume) from the model's state, the
-    control's parameter first brought there to `value` by natural continuation (the other load held: at zero of
-    the stepped one, a charge-controlled path has no fold, nor a gas one without a reservoir)."""
-    from reproduction import continuation
-    from reproduction.errors import ConvergenceError
+    control's parameter first brought there to `value` (`continuation_problem.natural_to`; the other load held: at
+    zero of the stepped one a charge-controlled path has no fold, nor a gas one without a reservoir)."""
+    from reproduction.fem.continuation_problem import natural_to
 
-    controlled = ControlledProblem(base, control, reservoir)
-    start = controlled.parameter_value()
-    if value != start:
-        span = abs(value - start)
-        s = continuation.Settings(ds=span / 3, ds_max=span, ds_min=span * 1e-4, direction=1 if value > start else -1)
-        result = continuation.natural(controlled, controlled.state(), start, value, s, label=f"{control} ramp",
-                                      quiet=quiet)
-        if result.status != "reached end":
-            raise ConvergenceError(f"bringing the {control} control to {value:g} at {step}̄ = 0 stopped at "
-                                   f"{result.branch[-1].p:.6g}: {result.status}")
-        controlled.load(result.branch.state(-1), value)
+    natural_to(ControlledProblem(base, control, reservoir), value, PARAMETER[control], quiet)
     return ControlledProblem(base, control, reservoir, step=step)

@@ -7,9 +7,11 @@ The path.  The model (`continuation_problem.BalloonProblem`) is followed by the 
 (control "P"; V̄ is first ramped at P̄ = 0) or V̄ at fixed P̄ (control "V"; P̄ first ramped at V̄ = 0).  The
 arclength passes the snap-through folds of either load.  Beyond the paper, the charge Q̄ at fixed P̄, the gas
 amount n̄ or the cavity volume v̄ at fixed V̄ (controls "Q", "gas", "volume", from zero charge or gas or the
-load-free volume: `fem.controlled_problem`); a control changes the stability along m = 0 only, so there the modes'
-test functions are m >= 1 only, the folds are the stepped load's (bracketed by the continuation) and no normal
-form is claimed (its second-order correction has m = 0 content, which the control changes).  The path ends where the mean inner stretch
+load-free volume: `fem.controlled_problem`), and P̄ at a held charge or V̄ at a held gas amount (scenes with control
+P and a charge, or control V and a gas amount: `controlled_problem.holding`); a control changes the stability
+along m = 0 only, so there the modes' test functions are m >= 1 only, the folds are the stepped load's (bracketed
+by the continuation) and the normal form is the bordered one (`normal_form.koiter`: its second-order correction
+has m = 0 content, which the control changes).  The path ends where the mean inner stretch
 lambda_bar = (V_cav/V_cav(0))^(1/3) leaves the stretch window (`loading.lambda_range`, else the range the
 material allows), after `fem.max_bifurcations` bifurcations, or where it leaves the fundamental branch.
 
@@ -210,23 +212,23 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
     start = time.perf_counter()
     model = model_for(scene, comm, mesh)
     other, fixed = ld.held, ld.fixed
-    controlled, holds = load not in ("P", "V"), other not in ("P", "V")
+    controlled, held_control = load not in ("P", "V"), other not in ("P", "V")
     problem = BalloonProblem(model, other if controlled else load, track=0, nev=f.nev)
     log(f"detect: {model.n_dofs} DOFs, mesh {f.mesh if mesh is None else mesh}, set up in "
         f"{time.perf_counter() - start:.1f} s")
     # the fixed load first, at zero of the stepped one
-    if fixed != 0.0 and not holds:
+    if fixed != 0.0 and not held_control:
         ramp(problem, other, fixed)
     x0, p0 = problem.state(), 0.0
     if controlled:   # the freed load joins the unknowns; the path starts at the state reached
         problem = ControlledProblem(problem, load, ld.reservoir)
-        x0, p0 = problem.state(), problem.parameter_value()
-    elif holds:      # a held charge or gas amount, reached at zero of the stepped load, then P̄ or V̄ stepped
+        x0, p0 = problem.state(), problem.p
+    elif held_control:  # a held charge or gas amount, reached at zero of the stepped load, then P̄ or V̄ stepped
         problem = holding(problem, other, fixed, load, ld.reservoir, quiet)
         x0, p0 = problem.state(), 0.0
     lo, hi = stretch_window(scene)
     direction = -1 if side == "compression" else 1
-    modes = modes_event(problem, with_m0=not (controlled or holds))
+    modes = modes_event(problem, with_m0=not (controlled or held_control))
 
     def bifurcation(event) -> bool:
         return event.label != "0" and lo <= event.data["lambda_bar"] <= hi
