@@ -50,7 +50,7 @@ def main(argv=None):
               for run in runs.values()]
     study = analysis.koiter_fit(koiter, "transcritical")
     fit = study["fit"]
-    inset = ax.inset_axes([0.62, 0.1, 0.33, 0.3])
+    inset = ax.inset_axes([0.16, 0.1, 0.28, 0.28])  # lower left: clear of the branches and the crease
     delta = np.array(study["delta"])
     inset.plot(np.abs(delta), study["P_fold"], "o", color=fp.COLOURS[0.9], ms=4)
     grid = np.linspace(0.0, np.abs(delta).max(), 100)
