@@ -7,8 +7,8 @@ the snap-through, the pressure maximum at fixed V̄ traced as a limit point of t
 V̄ = 0.3 as in the paper; in the CSV for both); blue dot-dashed: λ_i^V, the stretch under the voltage alone
 (P̄ = 0); magenta: the first bifurcation in extension (necking, m = 1; modes 2..11 are searched before it at the
 checks).  The fresh searches at the walls where Sec. 4.2.2's statements are read (and the snap-through windows at
-V̄ = 0.1) are the claims' own computation (`reproduction.claims`), independent of these curves; tests/test_trace.py
-checks the traced curves against fresh searches to 1e-8.
+V̄ = 0.1) are the claims' own computation (`reproduction.claims`), independent of these curves; tests/test_claims.py
+checks the traced envelope at those walls against them to 1e-8.
 """
 
 import sys
