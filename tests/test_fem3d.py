@@ -203,6 +203,27 @@ def test_iterative_solver_agrees_with_the_direct_one(small_bilayer):
     assert error < 1e3 * linear3d.ITERATIVE_RTOL * size
 
 
+def test_iterative_solver_factorises_the_block_of_the_potential_and_pressures(small_bilayer):
+    """At rest the voltage's right-hand side dR/dV̄ lives in the potential's rows alone (the coupling to the
+    displacement is of order V̄), so the field split with its Schur block of the potential and pressures
+    factorised solves it in one or two GMRES iterations; with GAMG on that block, as first built, it took 144 on
+    the coarse mesh and more than 400 on twice its DOFs (docs/fem3d.md)."""
+    from reproduction.fem.problem3d import ShellProblem
+
+    model, _ = small_bilayer
+    saved, loads = model.get_state(), model.loads
+    try:
+        problem = ShellProblem(model, "V", solver="iterative")
+        model.set_loads(P=0.0)
+        rest = np.zeros_like(saved)
+        rhs = problem.dF_dp(rest, 0.0)
+        problem.jacobian(rest, 0.0)([rhs])
+        assert 1 <= problem.newton.ksp.getIterationNumber() <= 2
+    finally:
+        model.set_state(saved)
+        model.set_loads(**loads)
+
+
 def test_xdmf_of_the_shell_has_displacement_potential_and_layers(small_bilayer, tmp_path):
     """The shared XDMF writer on the quadratic 3D mesh: P2 fields on its own nodes, no in-plane stretches."""
     from reproduction.fem.output import write_states

@@ -6,9 +6,13 @@
   Newton solve along a path costs about one factorisation instead of one per iteration.
 "iterative": for meshes too large to factorise.  GMRES preconditioned by a Schur-complement field split (PETSc's
   advice for saddle-point problems, PCFIELDSPLIT): the displacement block by algebraic multigrid (GAMG) with
-  the six rigid motions as its near-null space, the block of the potential and pressures (negative definite)
-  by GAMG on its own diagonal block, the Schur complement approximated by PETSc's "selfp".  No factorisation,
-  hence no inertia count, and no shift-and-invert: the 3D detection refuses it (`eigen3d`).
+  the six rigid motions as its near-null space, the Schur complement of the potential and pressures approximated
+  by PETSc's "selfp" and factorised by MUMPS.  That block mixes the P2 potential's Laplacian in the DE layer with
+  the P1 pressures' mass-like block (scaled by 1/K): GAMG on it needed 144 GMRES iterations on the coarse mesh at
+  V̄ = 0 and more than 400 on twice its DOFs, where its factorisation gives 108 and 72 at a loaded state
+  (docs/fem3d.md).  It holds a fraction of the unknowns, but it is the part that does not scale as multigrid
+  does.  No factorisation of the whole tangent, hence no inertia count, and no shift-and-invert: the 3D
+  detection refuses it (`eigen3d`).
 """
 
 from __future__ import annotations
@@ -49,7 +53,8 @@ def configure(ksp, kind: str, model, prefix: str) -> None:
 
 
 def _fieldsplit(ksp, model, prefix: str) -> None:
-    """Schur field split: displacement | potential and pressures, each block by GAMG (module docstring)."""
+    """Schur field split: displacement | potential and pressures, GAMG on the first, MUMPS on the Schur block of
+    the second (module docstring)."""
     pc = ksp.getPC()
     n = model.n_owned
     start = model.W.dofmap.index_map.local_range[0] * model.W.dofmap.index_map_bs
@@ -79,7 +84,9 @@ def _fieldsplit(ksp, model, prefix: str) -> None:
     opts[f"{prefix}pc_fieldsplit_schur_precondition"] = "selfp"
     for field in ("u", "c"):
         opts[f"{prefix}fieldsplit_{field}_ksp_type"] = "preonly"
-        opts[f"{prefix}fieldsplit_{field}_pc_type"] = "gamg"
+    opts[f"{prefix}fieldsplit_u_pc_type"] = "gamg"
+    opts[f"{prefix}fieldsplit_c_pc_type"] = "lu"  # the potential and pressures' Schur block: module docstring
+    opts[f"{prefix}fieldsplit_c_pc_factor_mat_solver_type"] = "mumps"
 
 
 def _orthonormal(vectors, model) -> list:
