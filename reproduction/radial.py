@@ -317,10 +317,7 @@ def stretch_under_voltage(V, geometry: Geometry, material: Material, n: int = DE
         raise InputError(f"no equilibrium carries P̄ = 0 at V̄ = {V} for lambda_i in ({lo:.4g}, {hi:.4g}): P̄ runs "
                          f"from {residual[0]:.6g} to {residual[-1]:.6g} there")
     k = int(above[0])
-    if residual[k] == 0.0:
-        return float(grid[k])
-    return float(brentq(lambda lam: float(pressure(lam, V, geometry, material, n)), grid[k - 1], grid[k],
-                        xtol=1e-14, rtol=1e-15))
+    return float(roots_between(lambda lam: float(pressure(lam, V, geometry, material, n)), grid[k - 1: k + 1])[0])
 
 
 # --- the state through the wall ------------------------------------------------------------------------

@@ -331,6 +331,12 @@ class Loading:
         return self.electrical if self.control in MECHANICAL_CONTROLS else self.mechanical
 
     @property
+    def bordering(self) -> tuple[str, ...]:
+        """The loads of the path beyond pressure and voltage, stepped or held (charge, gas, volume): each borders
+        the finite-element tangent with one row and column (docs/incremental.md §10)."""
+        return tuple(k for k in (self.control, self.held) if k not in ("P", "V"))
+
+    @property
     def sides(self) -> tuple[str, ...]:
         """The directions followed: a voltage-, charge- or gas-controlled path only inflates."""
         if self.control in INFLATING_CONTROLS:
@@ -533,10 +539,8 @@ class Scene:
         ld = self.loading
         if not self.geometry.has_de_layer and (ld.charge != 0.0 or ld.control == "Q" or ld.breakdown is not None):
             raise InputError("a charge or a breakdown field needs a DE layer: t^d = 1 is the elastic monolayer")
-        bordered = ld.held not in ("P", "V") or ld.control not in ("P", "V")
-        if self.needs_finite_elements and bordered and (
-                (ld.held not in ("P", "V") and ld.control not in ("P", "V")) or self.fem.model != "axisymmetric"
-                or "postbuckling" in self.asks):
+        if self.needs_finite_elements and ld.bordering and (
+                len(ld.bordering) > 1 or self.fem.model != "axisymmetric" or "postbuckling" in self.asks):
             raise InputError("the finite-element paths step P̄ at fixed V̄ or V̄ at fixed P̄, and (the axisymmetric "
                              "detection, the fem ask) Q̄ at fixed P̄, the gas amount or the volume at fixed V̄, or P̄ "
                              "at a fixed charge, V̄ at a fixed gas amount: a path with two such controls, in the 3D "

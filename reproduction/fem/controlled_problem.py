@@ -56,15 +56,13 @@ class ControlledProblem:
         self.root = comm.rank == 0
         self.charge_scale = 4 * math.pi * (self.model.geometry.R_m - self.model.geometry.R_i)
         self.step, self.stepper, self.held_value = None, None, None
-        #: the name of p: the control's (Q, gas, volume) or, holding the control, the stepped load's
-        self.stepped = control
         if step is not None:
             if step not in ("P", "V") or step == self.freed:
                 raise InputError(f"holding the {control} control frees {self.freed}̄: the load to step is the other "
                                  f"one ({'V' if self.freed == 'P' else 'P'}), not {step!r}")
             self.stepper = base.with_parameter(step)
             self.held_value = self.p  # before `step` is set: the control's own value
-            self.step = self.stepped = step
+            self.step = step
 
     # --- state ------------------------------------------------------------------------------------------------
     def split(self, x) -> tuple[np.ndarray, float]:
@@ -80,6 +78,11 @@ class ControlledProblem:
     def state(self) -> np.ndarray:
         """The model's current state and freed load as x."""
         return self.join(self.model.get_state(), self.base.p)
+
+    @property
+    def stepped(self) -> str:
+        """The name of p: the control's (Q, gas, volume) or, holding the control, the stepped load's."""
+        return self.step or self.control
 
     @property
     def p(self) -> float:

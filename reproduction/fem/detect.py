@@ -64,7 +64,7 @@ def _check(scene, side: str) -> None:
     ld = scene.loading
     if scene.fem.model != "axisymmetric":
         raise InputError(f"fem.model = {scene.fem.model!r}: the axisymmetric detection does not do the 3D model")
-    if ld.held not in ("P", "V") and ld.control not in ("P", "V"):
+    if len(ld.bordering) > 1:
         raise InputError(f"control {ld.control!r} at a held {ld.held}: the finite-element detection steps one of "
                          "the charge, the gas amount or the volume at a held P̄ or V̄, or P̄ or V̄ at a held one")
     if side not in ("compression", "extension"):
@@ -219,16 +219,14 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
     # the fixed load first, at zero of the stepped one
     if fixed != 0.0 and not held_control:
         ramp(problem, other, fixed)
-    x0, p0 = problem.state(), 0.0
     if controlled:   # the freed load joins the unknowns; the path starts at the state reached
         problem = ControlledProblem(problem, load, ld.reservoir)
-        x0, p0 = problem.state(), problem.p
     elif held_control:  # a held charge or gas amount, reached at zero of the stepped load, then P̄ or V̄ stepped
         problem = holding(problem, other, fixed, load, ld.reservoir, quiet)
-        x0, p0 = problem.state(), 0.0
+    x0, p0 = problem.state(), problem.p
     lo, hi = stretch_window(scene)
     direction = -1 if side == "compression" else 1
-    modes = modes_event(problem, with_m0=not (controlled or held_control))
+    modes = modes_event(problem, with_m0=not ld.bordering)
 
     def bifurcation(event) -> bool:
         return event.label != "0" and lo <= event.data["lambda_bar"] <= hi

@@ -66,7 +66,9 @@ class NewtonSolver:
 
     def __init__(self, model, settings: NewtonSettings = NewtonSettings(), linear_solver=None):
         self.model, self.settings = model, settings
-        self._linear_solver = linear_solver or _newton_ldlt
+        # set at the first tangent, not here: MUMPS reads its options at its first factorisation, and PETSc's
+        # debug builds (Debian 13) warn at exit about options that a solver made only to read states never used
+        self._set_linear_solver = linear_solver or _newton_ldlt
         forms = model.forms
         self.A = dolfinx.fem.petsc.create_matrix(forms["tangent"])
         self.b = dolfinx.fem.petsc.create_vector(forms["residual"])
@@ -75,7 +77,6 @@ class NewtonSolver:
         self.ksp.setOperators(self.A)
         self.ksp.setType("preonly")
         self.ksp.setOptionsPrefix("balloon_newton_")
-        self._factorisation_set = False  # at the first tangent (`tangent`)
         self.x = compat.petsc_vector(model.w)
         self.timings = {"assemble": 0.0, "solve": 0.0, "iterations": 0}
         self.assemblies = 0
@@ -96,11 +97,9 @@ class NewtonSolver:
         return b
 
     def tangent(self) -> PETSc.Mat:
-        if not self._factorisation_set:
-            # set here, not at construction: MUMPS reads its options at its first factorisation, and PETSc's
-            # debug builds (Debian 13) warn at exit about options that a solver made only to read states never used
-            self._linear_solver(self.ksp)
-            self._factorisation_set = True
+        if self._set_linear_solver is not None:
+            self._set_linear_solver(self.ksp)
+            self._set_linear_solver = None
         self.assemblies += 1  # which tangent the KSP holds: a stability count read from it checks this
         self.A.zeroEntries()
         dolfinx.fem.petsc.assemble_matrix(self.A, self.model.forms["tangent"], bcs=self.model.bcs)

@@ -122,6 +122,7 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float, 
 
     a3, d2, d4 = forms.scalar("d3"), forms.scalar("d2"), forms.scalar("d4")  # at (w, s): `jacobian` loaded it
     g = forms.vector("g", base._rhs.duplicate())
+
     def load_derivative(view, value: float) -> float:
         """d(D2Π[phi, phi])/d(the load of `view`) at fixed w: a central difference, exact since Π is linear in
         P̄ and quadratic in V̄."""
