@@ -388,6 +388,55 @@ def _detect(args):
     return answer
 
 
+def _which_branch_arguments(p):
+    balloon_arguments(p)
+    p.add_argument("--V", type=finite, default=0.0, help="fixed voltage V̄ (the pressure P̄ varies; default 0)")
+    p.add_argument("--side", choices=("compression", "extension"), default="compression",
+                   help="direction along the branch: lambda_i decreasing (compression) or increasing")
+    p.add_argument("--mesh", choices=MESHES, default="coarse", help="3D mesh level (default coarse)")
+    p.add_argument("--K", type=finite, default=default(FemSettings, "K"), help="bulk modulus ratio K/mu")
+    p.add_argument("--seeds", type=_seeds, default=(1, 2, 3),
+                   help="random imperfections, one per seed (comma-separated integers; default 1,2,3; 'none')")
+    p.add_argument("--types", type=lambda text: tuple(text.split(",")),
+                   help="the isotropy types to follow (default all of the critical degree, e.g. O(2)^-,D3^d)")
+    p.add_argument("--imperfection", type=finite, default=None,
+                   help="RMS radial displacement delta of the mesh nodes by each imperfection (R_o = 1; default 1e-4)")
+    p.add_argument("--A-end", type=finite, default=None, help="stop each path when A passes this (default 0.08)")
+    p.add_argument("--no-axisymmetric", action="store_true",
+                   help="skip the axisymmetric model's path with the same imperfection")
+    p.add_argument("--rows", action="store_true", help="include every path's points in the answer")
+
+
+def _seeds(text: str) -> tuple[int, ...]:
+    if text.strip().lower() == "none":
+        return ()
+    try:
+        return tuple(int(k) for k in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected comma-separated integers or 'none'") from None
+
+
+@command("which-branch", "3D: the paths of balloons imperfect along each isotropy type of the first (2m+1)-fold "
+         "threshold and at random (docs/fem3d.md)", _which_branch_arguments)
+def _which_branch(args):
+    loading = Loading(control="P", V=args.V, side=args.side)
+    scene = scene_from(args, ("fem",), loading, fem=FemSettings(model="3d", mesh=args.mesh, K=args.K))
+    try:
+        importlib.import_module("reproduction.fem.model3d")
+    except ImportError as err:
+        raise _needs_fem("which-branch", err) from None
+    _answer_from_rank_0()
+    from reproduction.fem import branches3d
+
+    options = {k: v for k, v in (("amplitude", args.imperfection), ("A_end", args.A_end)) if v is not None}
+    answer = branches3d.which_branch(scene, args.side, seeds=args.seeds, types=args.types,
+                                     axisymmetric=not args.no_axisymmetric, **options)
+    if not args.rows:
+        for path in list(answer["typed"].values()) + answer["random"]:
+            path.pop("rows")
+    return answer
+
+
 def _postbuckling_arguments(p):
     # what a flag does not set comes from the paper's scene (reproduction.paper.postbuckling_scene)
     p.add_argument("--te", type=finite, required=True, help="t^e = R_m/R_o (the paper: 0.9, 0.95, 1)")

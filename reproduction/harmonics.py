@@ -228,12 +228,43 @@ def shape_invariants(coefficients: np.ndarray) -> tuple[float, float, float]:
     return m3 / m2**1.5, m4 / m2**2, m6 / m2**3
 
 
-def nearest_type(coefficients: np.ndarray) -> tuple[str, float]:
-    """(name, distance) of the axial type of the field's degree whose shape invariants are nearest: what an
-    observed pattern is, modulo rotation."""
+def type_invariants(l: int) -> dict[str, tuple[float, float, float]]:
+    """{name: shape invariants} of the axial types of degree l.  For even l, v and -v are different shapes (the
+    third moment changes sign: Y_40 and -Y_40 are poles out and poles in), named name+ (third moment >= 0) and
+    name-; for odd l, -I maps v to -v and one name serves."""
+    out = {}
+    for t in axial_types(l):
+        moments = shape_invariants(t.vector)
+        if l % 2:
+            out[t.name] = moments
+        else:
+            flipped = (-moments[0], moments[1], moments[2])
+            plus, minus = (moments, flipped) if moments[0] >= 0 else (flipped, moments)
+            out[f"{t.name}+"], out[f"{t.name}-"] = plus, minus
+    return out
+
+
+def signed_vector(l: int, name: str) -> np.ndarray:
+    """The unit vector of V_l of the type `name` of `type_invariants` (for even l, the sign it names)."""
+    base = name.rstrip("+-") if l % 2 == 0 else name
+    (t,) = [t for t in axial_types(l) if t.name == base]
+    if l % 2:
+        return t.vector
+    third = shape_invariants(t.vector)[0]
+    return t.vector if (third >= 0) == name.endswith("+") else -t.vector
+
+
+def type_distances(coefficients: np.ndarray) -> dict[str, float]:
+    """{name: distance} from the field's shape invariants to those of each axial type of its degree
+    (`type_invariants`: signed for even degrees)."""
     c = np.asarray(coefficients, dtype=float)
-    l = (len(c) - 1) // 2
     mine = np.array(shape_invariants(c))
-    distances = {t.name: float(np.linalg.norm(mine - np.array(shape_invariants(t.vector)))) for t in axial_types(l)}
+    return {name: float(np.linalg.norm(mine - np.array(v))) for name, v in type_invariants((len(c) - 1) // 2).items()}
+
+
+def nearest_type(coefficients: np.ndarray) -> tuple[str, float]:
+    """(name, distance) of the axial type whose shape invariants are nearest the field's (`type_distances`): what
+    an observed pattern is, modulo rotation."""
+    distances = type_distances(coefficients)
     name = min(distances, key=distances.get)
     return name, distances[name]

@@ -56,6 +56,9 @@ def test_snap_json(capsys):
     ["run", "no-such-scene.toml"],
     ["run", "examples/thick_elastic_balloon.toml", "--out", ""],
     ["postbuckling", "--te", "0.9", "--out", ""],
+    ["which-branch", "--td", "0.9", "--te", "1", "--V", "0.3", "--imperfection", "0.5"],
+    ["which-branch", "--td", "0.9", "--te", "1", "--V", "0.3", "--A-end", "-1"],
+    ["which-branch", "--td", "0.9", "--te", "1", "--V", "0.3", "--seeds", "a,b"],
 ])
 def test_bad_input_exits_2_with_one_line(capsys, argv):
     code, out, err = run(capsys, *argv)

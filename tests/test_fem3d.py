@@ -300,3 +300,46 @@ def test_crossing_converges_with_the_mesh(monolayer):
     finer = detect3d.detect(scene3d(1.0, mesh="default"), "compression", log=lambda msg: None)
     assert finer["first"]["multiplicity"] == 11
     assert abs(finer["first"]["P"] - ref["P"]) < abs(monolayer["first"]["P"] - ref["P"])
+
+
+@pytest.mark.slow
+def test_every_imperfect_monolayer_ends_in_one_axisymmetric_dimple():
+    """Which branch (docs/fem3d.md): the DE monolayer's meshes moved by delta = 1e-4 along each isotropy type of
+    m = 5 and at random (three seeds).  About 37 minutes on one rank."""
+    from reproduction.fem import branches3d
+
+    out = branches3d.which_branch(scene3d(1.0), "compression", seeds=(1, 2, 3), log=lambda msg: None)
+    check_which_branch_of_the_monolayer(out)
+
+
+def check_which_branch_of_the_monolayer(out: dict) -> None:
+    """What the study found (measured values in the comments, 2026-12-20), asserted on a computed answer."""
+    P_c = out["detection"]["P"]
+    assert out["m"] == 5 and sorted(out["typed"]) == ["D2^d", "D3^d", "D4^d", "D5^d", "O(2)^-"]
+    paths = list(out["typed"].items()) + [(f"seed {k}", p) for k, p in enumerate(out["random"], 1)]
+    for name, path in paths:
+        rows, limit = path["rows"], path["limit"]
+        assert 0 < limit["index"] < len(rows) - 1, name  # a limit point inside the path: subcritical
+        assert 0.9 < limit["P"] / P_c < 0.97, name  # delta = 1e-4 lowers the snap load by 5.5-6.3%
+        # past it every balloon, whatever its imperfection, ends in one dimple: the axisymmetric pattern
+        end = rows[-1]
+        assert end["type"] == "O(2)^-", name
+        others = min(d for t, d in end["distances"].items() if t != "O(2)^-")
+        assert end["type_distance"] < 0.25 * others, name  # measured 8e-5 to 0.099 against more than 1
+        # one unstable direction (-1.33 to -1.44) and the two near-zero modes of the dimple's place on the
+        # sphere (within +-0.08: zero on a perfect sphere), the rest stiff (0.89 and above)
+        lowest = [v for v, _ in path["stability_end"]["lowest"]]
+        assert lowest[0] < -0.5 and max(abs(lowest[1]), abs(lowest[2])) < 0.15 and lowest[3] > 0.5, name
+    for name, path in out["typed"].items():  # each typed path keeps its type up to its limit point
+        assert all(r["type"] == name for r in path["rows"][: path["limit"]["index"] + 1]), name
+    # the axisymmetric type is the most imperfection-sensitive: lowest limit load, lowest barrier at every load
+    assert out["verdict"]["lowest_limit_load"] == "O(2)^-"
+    barrier = out["barriers"]["barrier"]
+    for k, value in enumerate(barrier["O(2)^-"]):
+        assert 0 < value < min(b[k] for name, b in barrier.items() if name != "O(2)^-")
+    assert out["verdict"]["most_taken"] == "O(2)^-" and set(out["verdict"]["taken"]) == {"O(2)^-"}
+    # the axisymmetric model with the same imperfection: the same knock-down of its own threshold (measured
+    # 0.9361 and 0.9369) and P̄/P̄_c at equal A within 0.011 (the coarse meshes' thresholds are 2.1% apart)
+    axi = out["axisymmetric"]
+    assert axi["knockdown_3d"] == pytest.approx(axi["knockdown"], abs=0.005)
+    assert np.allclose(axi["P_over_P_c_3d"], axi["P_over_P_c"], atol=0.02)

@@ -210,7 +210,9 @@ def test_DZ_is_symmetric_on_random_scenes(wall, u, V, m):
 @given(wall_cases, st.floats(0, 1), st.floats(0, 0.6), st.integers(2, 12))
 def test_batch_and_single_evaluations_agree(wall, u, V, m):
     """Round trip through a batch: a state evaluated alone and inside a batch gives the same g, to rounding (each
-    state has its own step count, and a batch pads the shorter integrations with exact identity steps)."""
+    state has its own step count, and a batch pads the shorter integrations with exact identity steps).  Rounding,
+    not 1e-12: batched and single matrix products sum in different orders, and over an integration of a thick
+    wall the difference grows (found: 2.7e-12 relative, t^d = 0.66, neo-Hookean, V̄ = 0.44, m = 10)."""
     geometry, material = wall
     one = random_state(wall, u, V)
     lam = one.r_i[0] / one.R_i[0]
@@ -220,4 +222,4 @@ def test_batch_and_single_evaluations_agree(wall, u, V, m):
     s1, l1 = impedance.bifurcation_terms(one, m)
     s2, l2 = impedance.bifurcation_terms(batch, m)
     assert s1[0] == s2[0]
-    assert l1[0] == pytest.approx(l2[0], rel=1e-12, abs=1e-12)
+    assert l1[0] == pytest.approx(l2[0], rel=1e-10, abs=1e-12)

@@ -81,9 +81,25 @@ def test_shape_invariants_tell_the_types_apart_in_any_orientation():
         found = {t.name: harmonics.shape_invariants(t.vector) for t in types}
         for t in types:
             assert harmonics.shape_invariants(D @ t.vector) == pytest.approx(found[t.name], abs=1e-10)
-            assert harmonics.nearest_type(D @ t.vector) == (t.name, pytest.approx(0.0, abs=1e-9))
+        for name in harmonics.type_invariants(l):  # for l = 4 both signs of each type: O(2)+-, O+-
+            v = harmonics.signed_vector(l, name)
+            assert harmonics.nearest_type(D @ v) == (name, pytest.approx(0.0, abs=1e-9))
         pairs = np.array(list(found.values()))
         gaps = [np.linalg.norm(a - b) for i, a in enumerate(pairs) for b in pairs[i + 1:]]
         assert min(gaps) > 0.05  # distinct types, distinct shapes
     with pytest.raises(InputError):
         harmonics.shape_invariants(np.zeros(9))
+
+
+def test_even_degrees_tell_the_two_signs_of_a_type_apart():
+    """Y_40 (poles out, third moment > 0) and -Y_40 are both of type O(2) but not the same shape; for odd l,
+    -I maps v to -v and one name serves."""
+    assert sorted(harmonics.type_invariants(4)) == ["O(2)+", "O(2)-", "O+", "O-"]
+    y40 = np.zeros(9)
+    y40[4] = 1.0
+    assert harmonics.nearest_type(y40)[0] == "O(2)+"
+    assert harmonics.nearest_type(-y40)[0] == "O(2)-"
+    assert harmonics.signed_vector(4, "O(2)-") == pytest.approx(-y40, abs=1e-9)
+    assert sorted(harmonics.type_invariants(5)) == ["D2^d", "D3^d", "D4^d", "D5^d", "O(2)^-"]
+    v = harmonics.signed_vector(5, "D3^d")
+    assert harmonics.nearest_type(-v) == ("D3^d", pytest.approx(0.0, abs=1e-9))

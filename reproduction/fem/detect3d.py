@@ -242,7 +242,7 @@ def _locate(branch: _Branch, a: Sample, b: Sample, load: str) -> dict:
     branch.log(f"    {load}̄ = {a.p:.6g} .. {b.p:.6g}: {event['multiplicity']} eigenvalues cross, degree {degree} "
                f"(purity {purity:.3f}, rank {rank})")
     return {**event, "kind": "bifurcation", "m": degree, "purity": purity, "rank": rank, "split": _split(a, b, m),
-            "window": [float(a.p), float(b.p)], "critical_state": b}
+            "window": [float(a.p), float(b.p)], "bracket": (a, b)}
 
 
 def _outside_zone(a: Sample, b: Sample, t: float) -> float | None:
@@ -276,6 +276,22 @@ def detect(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | None = N
     m, multiplicity, purity, rank, split, window}] and `folds` [{P, V, lambda_i}] in the order met, `first`,
     `status`, `dofs`, `ranks`, `seconds`, the costs and the branch points.  `xdmf`: write the state at the far
     edge of the first crossing and its null vectors."""
+    return run_detection(scene, side, log, comm, xdmf, mesh).out
+
+
+@dataclass
+class Detection:
+    """What `detect` found (`out`, plain data) and what a study going on from there needs: the problem at the
+    last state it computed and, for each bifurcation in `out`, its bracket (the samples just before and just past
+    the crossing, with their spectra)."""
+
+    out: dict
+    problem: object
+    brackets: list
+
+
+def run_detection(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | None = None, mesh=None) -> Detection:
+    """`detect`, keeping the problem and the brackets of the crossings."""
     from reproduction.fem.continuation_problem import ramp
     from reproduction.fem.problem3d import ShellProblem, model_for
 
@@ -302,7 +318,7 @@ def detect(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | None = N
     x0, p0 = problem.state(), problem.p
     tangent = continuation.tangent_at(problem, x0, p0, (np.zeros_like(x0), float(direction)), s)
     samples = [branch.sample(x0, p0, 0.0, tangent[1])]
-    bifurcations, folds, status = [], [], "max steps"
+    bifurcations, folds, brackets, status = [], [], [], "max steps"
     step_size = f.ds
     for step in range(f.max_steps):
         last = samples[-1]
@@ -329,7 +345,8 @@ def detect(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | None = N
                 folds.append({k: found[k] for k in ("P", "V", "lambda_i", "path_turns")})
                 log(f"  fold at {load}̄ = {found[load]:.6f}")
             else:
-                critical = found.pop("critical_state")
+                brackets.append(found.pop("bracket"))
+                critical = brackets[-1][1]
                 bifurcations.append(found)
                 log(f"  bifurcation m = {found['m']} ({found['multiplicity']} eigenvalues) at {load}̄ = "
                     f"{found[load]:.6f}, lambda_i = {found['lambda_i']:.6f}")
@@ -359,7 +376,7 @@ def detect(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | None = N
     if not bifurcations:
         out["reason"] = (f"no bifurcation of the 3D fundamental branch between lambda_i = "
                          f"{samples[0].data['lambda_bar']:.6g} and {samples[-1].data['lambda_bar']:.6g} ({status})")
-    return out
+    return Detection(out, problem, brackets)
 
 
 def _next_stretch(samples: list, step: float) -> float:

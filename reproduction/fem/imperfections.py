@@ -13,6 +13,10 @@ surface (R_o = 1), so that delta A is the amplitude of the outer surface's radia
 
 The geometry of the mesh is affine (P1): moving its vertices is all there is; the model's reference cavity volume
 is recomputed afterwards (`BalloonModel.refresh_reference`).
+
+The 3D shell has no axis to take a Legendre mode about: `harmonic` moves its nodes (the curved cells' edge nodes
+too) radially by a field of one spherical-harmonic degree, uniform through the wall, e.g. a random one
+(`reproduction.fem.branches3d`).
 """
 
 from __future__ import annotations
@@ -78,3 +82,17 @@ def field(model, values: np.ndarray, amplitude: float) -> None:
     if np.max(distance) > 1e-10:
         raise InputError("field imperfection: mesh vertices and P1 dofs do not coincide")
     nodes[:, :2] += amplitude * u1.x.array.reshape(-1, 2)[index]
+
+
+def harmonic(msh, coefficients: np.ndarray, amplitude: float) -> None:
+    """Move the nodes of a 3D mesh by amplitude f(X/|X|) X/|X|, f = sum_k c_k Y_lk of one degree l
+    (`harmonics.field`, orthonormal Y_lk: the RMS of f over the sphere is |c|/sqrt(4 pi)).  Call the model's
+    `refresh_reference` afterwards."""
+    from reproduction import harmonics
+
+    x = msh.geometry.x
+    R = np.linalg.norm(x, axis=1)
+    if np.any(R == 0):
+        raise InputError("harmonic imperfection: a mesh node at the centre has no direction")
+    direction = x / R[:, None]
+    x += amplitude * harmonics.field(coefficients, direction)[:, None] * direction

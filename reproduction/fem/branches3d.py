@@ -1,0 +1,326 @@
+"""Which branch a balloon takes at a (2m+1)-fold threshold of the 3D shell.
+
+On the spherical base state the kernel at a threshold of degree m is V_m, the spherical harmonics of degree m,
+on which O(3) acts irreducibly.  By the equivariant branching lemma a branch of equilibria leaves the threshold
+along each axial isotropy type Sigma (a subgroup whose fixed-point space in V_m is a line, `harmonics.axial_types`:
+for m = 5 the axisymmetric O(2)^- and D2^d..D5^d; for m = 4 O(2) and the octahedral O).  For odd m, -I acts as -1
+on V_m and every such branch is a pitchfork; for even m each is transcritical and its two halves +-v are different
+shapes (`harmonics.type_invariants`: O(2)+ and O(2)-, O+ and O-).
+
+Every branch here is followed as the paper follows the axisymmetric one (Section 5.2): on an imperfect mesh.  A
+branch leaves the threshold along a direction of its type only if the balloon's symmetry holds it there, and the
+discrete sphere is not O(3)-symmetric: near the threshold its eleven (for m = 5) nearly singular directions make
+Newton's basin on the perfect mesh tiny (within a few per cent of the load, a corrector on the hyperplane of one
+kernel direction wanders off or stalls: measured, docs/fem3d.md).  A mesh moved radially by delta f(X/|X|)
+(`imperfections.harmonic`, uniform through the wall) with f of degree m and unit RMS over the sphere dominates the
+mesh's own imperfection and picks the branch:
+
+* **by type**: f = sqrt(4 pi) v_Sigma for each type, so that the imperfect balloon keeps the symmetry Sigma (on a
+  sphere Fix(Sigma) is invariant, and the path stays in it to the mesh's accuracy);
+* **at random**: f with independent standard normal coefficients (`random_direction`: a rotation-invariant
+  distribution, no type preferred), one per seed: the generic imperfect balloon.
+
+From the perfect fundamental state at START_FRACTION of the threshold load each path is followed by
+pseudo-arclength (`continuation.pseudo_arclength`) through its limit point (the largest |P̄| it reaches: the
+imperfect balloon's snap load under pressure control) until A (Section 5.3) passes `A_end`.  Each point records
+P̄, the energy, A, the RMS departure a of the outer surface from a sphere (its radial position's spherical-harmonic
+degrees 2..12, the imperfection's own included) and a_m of degree m alone, and the pattern of its degree-m part
+(`pattern`: the nearest type by rotation-invariant moments, so that a path that drifts off its type is seen).
+
+Energies at equal load.  The total potential Pi = int W* - P̄ V_cav at held P̄ and V̄ is stationary at every
+equilibrium, and along a path of equilibria dPi/dP̄ = -V_cav, so Pi(P̄) is interpolated on each monotone piece of a
+path by cubic Hermite in P̄ (`energy_at`).  Below the limit point an imperfect path holds two equilibria at each
+load, the stable one before the limit point and the saddle after it; their difference is the barrier the balloon
+must cross to snap at that load (`barriers`).  The type with the lowest limit load and the lowest barriers is the
+one a balloon leaves by; the random seeds say which pattern an imperfect balloon actually takes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import time
+
+import numpy as np
+from mpi4py import MPI
+from scipy.interpolate import CubicHermiteSpline
+
+from reproduction import continuation, harmonics
+from reproduction.errors import ConvergenceError, InputError
+
+#: the RMS radial displacement of the nodes by an imperfection, delta (in R_o)
+IMPERFECTION = 1e-4
+#: paths end once A (Section 5.3) passes this
+A_END = 0.08
+#: the imperfect paths start from the perfect fundamental state at this fraction of the critical load
+START_FRACTION = 0.9
+#: loads at which the barriers are compared: these fractions of the way from the start load to the lowest limit
+#: load of all the paths
+ENERGY_LEVELS = (0.0, 0.25, 0.5, 0.75)
+#: the degrees of the departure from a sphere that `a` sums (0: the breathing, 1: a translation, not a shape)
+SHAPE_DEGREES = (2, 12)
+
+
+def random_direction(m: int, seed: int) -> np.ndarray:
+    """A unit vector of V_m from the rotation-invariant distribution: independent standard normal coefficients on
+    the orthonormal basis Y_mk (D_m(g) is orthogonal, so every rotation of the field is as likely)."""
+    c = np.random.default_rng(seed).standard_normal(2 * m + 1)
+    return c / np.linalg.norm(c)
+
+
+def pattern(coefficients: np.ndarray) -> dict:
+    """The pattern of a field of one degree: its nearest axial type (signed for even m), the distance in shape
+    invariants to every type (`harmonics.type_distances`), and its RMS over the sphere."""
+    c = np.asarray(coefficients, dtype=float)
+    to_each = harmonics.type_distances(c)
+    name = min(to_each, key=to_each.get)
+    return {"type": name, "distance": to_each[name], "distances": to_each,
+            "rms": float(np.linalg.norm(c) / math.sqrt(4 * math.pi))}
+
+
+def energy_at(P: np.ndarray, energy: np.ndarray, volume: np.ndarray, levels: np.ndarray) -> np.ndarray:
+    """Pi(P̄) at `levels` on one path of equilibria, cubic Hermite in P̄ with dPi/dP̄ = -V_cav (exact along any path
+    of equilibria at held V̄); only the part of the path from its start on which P̄ is monotone is used."""
+    P, energy, volume = (np.asarray(v, dtype=float) for v in (P, energy, volume))
+    steps = np.sign(np.diff(P))
+    n = len(P) if np.all(steps == steps[0]) else int(np.argmax(steps != steps[0])) + 1
+    P, energy, volume = P[:n], energy[:n], volume[:n]
+    order = np.argsort(P)
+    levels = np.asarray(levels, dtype=float)
+    if np.any(levels < P[order[0]] - 1e-12) or np.any(levels > P[order[-1]] + 1e-12):
+        raise InputError(f"loads {levels} outside the path's monotone part [{P[order[0]]:.6g}, {P[order[-1]]:.6g}]")
+    return CubicHermiteSpline(P[order], energy[order], -volume[order])(levels)
+
+
+def barriers(rows: list[dict], levels) -> list[float]:
+    """Pi of the saddle less Pi of the stable state at each load of `levels`: a path's rows split at its limit
+    point (the largest |P̄|), each piece interpolated by `energy_at`."""
+    P = np.array([r["P"] for r in rows])
+    k = int(np.argmax(np.abs(P)))
+    if k in (0, len(rows) - 1):
+        raise InputError(f"the path has no limit point inside it (largest |P̄| at point {k} of {len(rows)})")
+    stable, saddle = rows[: k + 1], rows[k:]
+    pieces = [energy_at([r["P"] for r in part], [r["energy"] for r in part], [r["cavity_volume"] for r in part],
+                        levels) for part in (stable, saddle)]
+    return (pieces[1] - pieces[0]).tolist()
+
+
+# --- the finite-element computations ------------------------------------------------------------------------
+class _Shapes:
+    """The spherical-harmonic coefficients (degrees 0..12) of the radial departure of the outer surface from the
+    sphere at a state: u_R, plus the imperfection's own departure (the moved mesh nodes) in degree m."""
+
+    def __init__(self, problem, m: int, offset: np.ndarray):
+        self.problem, self.m, self.offset = problem, m, offset
+
+    def __call__(self, x, p) -> np.ndarray:
+        problem, m = self.problem, self.m
+        problem.load(x, p)
+        c = problem.outer_harmonics().coefficients(problem.model.w.x.array)
+        c[m * m:(m + 1) ** 2] += self.offset
+        return c
+
+
+def _settings(side: str, max_steps: int) -> continuation.Settings:
+    return continuation.Settings(ds=1e-2, ds_min=1e-6, ds_max=2e-2, direction=-1 if side == "compression" else 1,
+                                 max_steps=max_steps, reuse_factorisation=True)
+
+
+def _path_rows(result, shapes: _Shapes, m: int) -> list[dict]:
+    """The points of a continuation run as plain rows, each with its departure from a sphere and its pattern."""
+    lo, hi = SHAPE_DEGREES
+    rows = []
+    for k, point in enumerate(result.branch):
+        d = point.data
+        c = shapes(result.branch.state(k), point.p)
+        e = harmonics.degree_energies(c)
+        shape = pattern(c[m * m:(m + 1) ** 2])
+        rows.append({"P": float(point.p), "V": float(d["V"]), "lambda_bar": float(d["lambda_bar"]),
+                     "energy": float(d["energy"]), "cavity_volume": float(d["cavity_volume"]), "A": float(d["A"]),
+                     "a": float(math.sqrt(e[lo:hi + 1].sum() / (4 * math.pi))), "a_m": shape["rms"],
+                     "type": shape["type"], "type_distance": shape["distance"], "distances": shape["distances"],
+                     "tangent_p": float(d["tangent_p"])})
+    return rows
+
+
+def _stability(problem, x, p) -> dict:
+    spectrum = problem.spectrum(x, p)
+    return {"n_unstable": int(spectrum.n_unstable),
+            "lowest": [[float(q.value), int(q.degree)] for q in spectrum.pairs[:6]]}
+
+
+def fundamental_at(problem, a, loads) -> list[tuple[np.ndarray, float, dict]]:
+    """The perfect fundamental states at the loads P̄ (pressure control), in the order given, each reached from
+    the last (the first from the sample a) by natural continuation (`continuation_problem.natural_to`): the
+    states and their observables."""
+    from reproduction.fem.continuation_problem import natural_to
+
+    problem.load(a.x, a.p)
+    out = []
+    for P in loads:
+        x = natural_to(problem, float(P), "P")
+        out.append((x, float(P), problem.observables(x, float(P))))
+    return out
+
+
+def imperfect_path(problem, x_start, P_start: float, coefficients: np.ndarray, side: str,
+                   amplitude: float = IMPERFECTION, A_end: float = A_END, max_steps: int = 80, label: str = "",
+                   quiet: bool = True) -> dict:
+    """The path of the shell whose mesh is moved radially by amplitude f, f = sum_k c_k Y_mk with the given
+    coefficients (|c| = sqrt(4 pi): f of unit RMS), from the perfect fundamental state (x_start, P_start) through
+    its limit point until A passes `A_end`; the mesh is restored afterwards.  Plain data: the rows, the limit point,
+    the pattern at the end and the stability there."""
+    from reproduction.fem import imperfections
+
+    model = problem.model
+    m = (len(coefficients) - 1) // 2
+    nodes = model.msh.geometry.x.copy()
+    shapes = _Shapes(problem, m, amplitude * np.asarray(coefficients, dtype=float))
+    loaded = model.get_state()
+    try:
+        _moved(model, lambda: imperfections.harmonic(model.msh, coefficients, amplitude))
+        model.set_state(loaded)
+        result = continuation.pseudo_arclength(problem, x_start, P_start, _settings(side, max_steps), quiet=quiet,
+                                               label=label or "imperfect path", stop=lambda point: point.data["A"] > A_end)
+        rows = _path_rows(result, shapes, m)
+        stability = _stability(problem, result.branch.state(-1), result.branch[-1].p)
+    finally:
+        _moved(model, lambda: model.msh.geometry.x.__setitem__(slice(None), nodes))
+        model.set_state(loaded)
+    P = np.array([r["P"] for r in rows])
+    k = int(np.argmax(np.abs(P)))
+    last = rows[-1]
+    return {"imperfection": pattern(coefficients), "amplitude": amplitude, "status": result.status, "rows": rows,
+            "limit": {"P": float(P[k]), "A": rows[k]["A"], "a": rows[k]["a"], "index": k},
+            "type": last["type"], "type_distance": last["type_distance"], "A": last["A"], "a": last["a"],
+            "stability_end": stability}
+
+
+def _moved(model, move) -> None:
+    """Move the mesh nodes (`move()`) and refresh the model's reference (its cavity volume at u = 0, the nodes'
+    actual coordinates), which `refresh_reference` reads from the state: at zero displacement."""
+    model.set_state(np.zeros(model.n_owned))
+    move()
+    model.refresh_reference()
+
+
+def which_branch(scene, side: str = "compression", seeds=(1, 2, 3), log=None, comm=MPI.COMM_WORLD, mesh=None,
+                 types: list | None = None, amplitude: float = IMPERFECTION, A_end: float = A_END,
+                 axisymmetric: bool = True) -> dict:
+    """The module docstring's computations for `scene` (3D model, pressure control) on `side`: plain data with
+    `detection` (the first crossing of the 3D detection), `typed` {type: path}, `random` [path per seed],
+    `barriers` at common loads, `axisymmetric` (the axisymmetric model's imperfect path with the same imperfection
+    against the 3D path of the axisymmetric type) and `verdict`."""
+    from reproduction.fem import detect3d
+
+    if scene.loading.control != "P":
+        raise InputError(f"control {scene.loading.control!r}: which branch is computed along a pressure-controlled path")
+    if not 0 < amplitude < 0.01:
+        raise InputError(f"imperfection {amplitude:g}: the RMS radial displacement of the nodes needs 0 < delta < 0.01 "
+                         "(R_o = 1)")
+    if not 0 < A_end < 1:
+        raise InputError(f"A_end = {A_end:g}: the amplitude at which the paths stop must lie in (0, 1)")
+    rank0 = comm.rank == 0
+    if log is None:
+        log = (lambda msg: print(msg, file=sys.stderr, flush=True)) if rank0 else (lambda msg: None)
+    start_time = time.perf_counter()
+    scene = scene.replace(fem=dataclasses.replace(scene.fem, max_bifurcations=1))
+    det = detect3d.run_detection(scene, side, log=log, comm=comm, mesh=mesh)
+    first, problem = det.out["first"], det.problem
+    if first is None:
+        raise ConvergenceError(f"no bifurcation to leave: {det.out.get('reason')}")
+    m = int(first["m"])
+    unknown = sorted(set(types or ()) - set(harmonics.type_invariants(m)))
+    if unknown:
+        raise InputError(f"types {unknown} are not axial types of the critical degree m = {m}: "
+                         f"{', '.join(harmonics.type_invariants(m))}")
+    ((x_start, P_start, _),) = fundamental_at(problem, det.brackets[0][0], [START_FRACTION * first["P"]])
+    runs = [(name, math.sqrt(4 * math.pi) * harmonics.signed_vector(m, name))
+            for name in harmonics.type_invariants(m) if types is None or name in types]
+    runs += [(f"seed {seed}", math.sqrt(4 * math.pi) * random_direction(m, seed)) for seed in seeds]
+    paths = {}
+    for label, coefficients in runs:
+        log(f"{label}: imperfection of RMS {amplitude:g}, from P̄ = {P_start:.6g} "
+            f"({time.perf_counter() - start_time:.0f} s)")
+        path = imperfect_path(problem, x_start, P_start, coefficients, side, amplitude, A_end, label=label,
+                              quiet=not rank0)
+        paths[label] = path
+        log(f"  {label}: limit P̄ = {path['limit']['P']:.6g} at A = {path['limit']['A']:.4g}; at A = {path['A']:.4g} "
+            f"P̄ = {path['rows'][-1]['P']:.6g}, pattern {path['type']} ({path['type_distance']:.3g}), "
+            f"{path['stability_end']['n_unstable']} unstable")
+    limits = [abs(p["limit"]["P"]) for p in paths.values() if 0 < p["limit"]["index"] < len(p["rows"]) - 1]
+    out_barriers = {}
+    if limits:
+        levels = [P_start + f * (math.copysign(min(limits), P_start) - P_start) for f in ENERGY_LEVELS]
+        out_barriers = {"P": levels, "barrier": {}}
+        for label, path in paths.items():
+            try:
+                out_barriers["barrier"][label] = barriers(path["rows"], levels)
+            except InputError as err:
+                out_barriers["barrier"][label] = str(err)
+    typed = {label: p for label, p in paths.items() if not label.startswith("seed")}
+    random_paths = [p for label, p in paths.items() if label.startswith("seed")]
+    compared = {}
+    axisymmetric_type = "O(2)^-" if m % 2 else "O(2)+"
+    if axisymmetric and axisymmetric_type in typed:
+        compared = axisymmetric_comparison(scene, side, typed[axisymmetric_type], m, amplitude, A_end, first["P"])
+    lowest = min(typed, key=lambda name: abs(typed[name]["limit"]["P"])) if typed else None
+    taken = [p["type"] for p in random_paths]
+    return {"geometry": scene.part("geometry")["geometry"], "material": scene.part("material")["material"],
+            "V": scene.loading.V, "side": side, "mesh": det.out["mesh"], "dofs": det.out["dofs"], "ranks": comm.size,
+            "m": m, "imperfection": amplitude, "A_end": A_end,
+            "detection": {k: first[k] for k in ("P", "V", "lambda_i", "m", "multiplicity", "rank", "purity", "split")},
+            "start": {"P": P_start}, "typed": typed, "random": random_paths, "barriers": out_barriers,
+            "axisymmetric": compared,
+            "verdict": {"lowest_limit_load": lowest, "taken": taken,
+                        "most_taken": max(set(taken), key=taken.count) if taken else None},
+            "seconds": time.perf_counter() - start_time}
+
+
+def axisymmetric_comparison(scene, side: str, path: dict, m: int, amplitude: float, A_end: float,
+                            P_c: float) -> dict:
+    """The axisymmetric model's imperfect path with the same imperfection, P_m(cos Theta) e_R of peak amplitude
+    amplitude sqrt(2m+1) (the RMS of P_m over the sphere is 1/sqrt(2m+1)), on its mesh of the same level, against
+    the 3D path of the axisymmetric type: the limit loads and P̄ at equal A past the limit point, also as fractions
+    of each model's own threshold (the axisymmetric one's from its detection, the 3D one's `P_c`), since the coarse
+    meshes place the thresholds a few per cent apart."""
+    import tempfile
+
+    from reproduction import pipeline
+    from reproduction.fem import detect, postbuckling
+    from reproduction.store import Store
+
+    axi = scene.replace(asks=("postbuckling",), fem=dataclasses.replace(scene.fem, model="axisymmetric"),
+                        postbuckling={"shape": "legendre", "delta_A": amplitude * math.sqrt(2 * m + 1), "signs": "+",
+                                      "A_max": A_end})
+    with tempfile.TemporaryDirectory() as folder:
+        store = Store(folder)
+        critical = pipeline.critical_of(axi, side, store)
+        (run,) = postbuckling.branch_runs(axi, side, critical, store)
+        branch = run.result.branch
+        P, A = branch.column("P"), branch.column("A")
+    found = detect.detect(axi.replace(asks=("fem",), fem=dataclasses.replace(axi.fem, max_bifurcations=1)), side,
+                          log=lambda msg: None)["first"]
+    if found is None or found["m"] != m:
+        raise ConvergenceError(f"the axisymmetric model's first bifurcation is not of mode {m}: {found}")
+    k = int(np.argmax(np.abs(P)))
+    P, A = P[k:][: _increasing(A[k:])], A[k:][: _increasing(A[k:])]
+    rows = path["rows"][path["limit"]["index"]:]
+    A3, P3 = np.array([r["A"] for r in rows]), np.array([r["P"] for r in rows])
+    A3, P3 = A3[: _increasing(A3)], P3[: _increasing(A3)]
+    A_common = np.linspace(max(A[0], A3[0]), min(A[-1], A3[-1]), 5)
+    P_axi = np.interp(A_common, A, P)
+    P_3d = np.interp(A_common, A3, P3)
+    axi_c = found["P"]
+    return {"impedance_P_c": critical["P"], "P_c": axi_c, "P_c_3d": P_c, "limit_P": float(P[0]), "limit_A": float(A[0]),
+            "limit_P_3d": path["limit"]["P"], "knockdown": float(P[0] / axi_c), "knockdown_3d": path["limit"]["P"] / P_c,
+            "A": A_common.tolist(), "P": P_axi.tolist(), "P_3d": P_3d.tolist(),
+            "P_over_P_c": (P_axi / axi_c).tolist(), "P_over_P_c_3d": (P_3d / P_c).tolist()}
+
+
+def _increasing(values) -> int:
+    """The length of the prefix of `values` that increases strictly."""
+    v = np.asarray(values, dtype=float)
+    falls = np.nonzero(np.diff(v) <= 0)[0]
+    return int(falls[0]) + 1 if falls.size else len(v)

@@ -1,0 +1,65 @@
+"""Which branch (reproduction/fem/branches3d.py): the pure pieces, numpy in and out.
+
+The finite-element study itself (the branches of each isotropy type and the imperfect balloons on the coarse 3D
+mesh) takes about half an hour on this machine: `slow` (tests/test_fem3d.py) and docs/fem3d.md.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from reproduction import harmonics
+from reproduction.errors import InputError
+from reproduction.fem import branches3d
+
+
+def test_random_imperfection_directions_prefer_no_orientation():
+    """Unit vectors, one per seed, reproducible; over many seeds the mean is 0 and the covariance I/(2m+1)
+    (a rotation-invariant distribution), and the patterns drawn are generic, not of one type."""
+    m = 5
+    d = branches3d.random_direction(m, 3)
+    assert np.linalg.norm(d) == pytest.approx(1.0) and d == pytest.approx(branches3d.random_direction(m, 3))
+    draws = np.array([branches3d.random_direction(m, s) for s in range(4000)])
+    assert np.abs(draws.mean(axis=0)).max() < 0.03
+    assert np.abs(draws.T @ draws / len(draws) - np.eye(2 * m + 1) / (2 * m + 1)).max() < 0.01
+    distances = [branches3d.pattern(d)["distance"] for d in draws[:20]]
+    assert min(distances) > 1e-3  # none is exactly of an axial type
+
+
+def test_pattern_names_the_type_and_its_amplitude():
+    g = harmonics.rotation([1.0, 2.0, -0.5], 0.7)
+    for m in (4, 5):
+        D = harmonics.rotation_matrix(m, g)
+        for name in harmonics.type_invariants(m):
+            shape = branches3d.pattern(0.02 * D @ harmonics.signed_vector(m, name))
+            assert shape["type"] == name and shape["distance"] < 1e-9
+            assert shape["rms"] == pytest.approx(0.02 / math.sqrt(4 * math.pi))
+            assert shape["distances"][name] < 1e-9 and len(shape["distances"]) == len(harmonics.type_invariants(m))
+
+
+def test_energy_at_equal_load_uses_dPi_dP_equal_minus_the_volume():
+    """Along a path of equilibria dPi/dP = -V_cav: with V(P) = 1 + P^2, Pi = -(P + P^3/3) is cubic and the
+    Hermite interpolation is exact; only the part of the path on which P is monotone is read."""
+    P = np.array([-0.04, -0.035, -0.03, -0.02, -0.025])  # turns back after the fourth point
+    Pi, V = -(P + P**3 / 3), 1 + P**2
+    levels = np.array([-0.038, -0.031, -0.021])
+    assert branches3d.energy_at(P, Pi, V, levels) == pytest.approx(-(levels + levels**3 / 3), abs=1e-15)
+    with pytest.raises(InputError, match="outside"):
+        branches3d.energy_at(P, Pi, V, np.array([-0.045]))
+
+
+def test_barrier_is_the_saddle_less_the_stable_state_at_equal_load():
+    """A path through a limit point at P = -0.046 with V = 1 + 2P before it and V = 1 + 2P - 5 (P + 0.046) after
+    it (continuous there, one equilibrium): Pi = -int V dP on each, so the barrier is 2.5 (P + 0.046)^2."""
+    P = np.r_[np.linspace(-0.040, -0.046, 7), np.linspace(-0.046, -0.036, 9)[1:]]
+    after = np.arange(len(P)) > 6
+    V = 1 + 2 * P - np.where(after, 5 * (P + 0.046), 0.0)
+    Pi = -(P + P**2) + np.where(after, 2.5 * (P + 0.046) ** 2, 0.0)
+    rows = [{"P": p, "energy": e, "cavity_volume": v} for p, e, v in zip(P, Pi, V)]
+    levels = np.array([-0.040, -0.042, -0.045])
+    assert branches3d.barriers(rows, levels) == pytest.approx(2.5 * (levels + 0.046) ** 2, abs=1e-14)
+    with pytest.raises(InputError, match="no limit point"):
+        branches3d.barriers(rows[:7], levels)
