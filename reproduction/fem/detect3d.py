@@ -7,7 +7,8 @@ is sampled at points chosen by the mean inner stretch lambda_bar (monotone along
 through a fold of the load).  Each point costs a 3D eigen-solve, so the steps are not the axisymmetric
 detection's small uniform ones: each degree's lowest eigenvalue, extrapolated linearly in lambda_bar from the last
 two points, predicts where it reaches zero, and the step lands short of the nearest such zero, outside its zone
-(`_next_stretch`; at most GROWTH times the last step, the first `fem.ds`); once the zero is near, the step jumps
+(`_next_stretch`; at most GROWTH times the last step, the first `fem.ds`, and after a corrector failed at most
+REFUSED_SHARE of the failed step); once the zero is near, the step jumps
 over the zone to land just past it.  A point is predicted from the last one by the radially symmetric
 increment (the nodes moved by the radial solution's change of hoop stretch, the load by its change of P̄:
 `reproduction.radial`, only a predictor; the potential and the pressures by the secant of the last two points)
@@ -38,6 +39,7 @@ bifurcation raises ConvergenceError: it is never "no bifurcation".
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from dataclasses import dataclass, field
@@ -57,6 +59,9 @@ ZONE = 0.005
 LAND_SHORT = 0.8
 #: a step is at most this many times the previous one
 GROWTH = 3.0
+#: after a corrector failed, steps stay below this share of the failed step (each failure costs a dozen
+#: factorisations: on a bilayer the 3x growth went back to a too long step after every success)
+REFUSED_SHARE = 0.5
 #: the narrowing of a bracket stops after this many samples (then the bracket is reported as it is)
 MAX_SAMPLES = 8
 
@@ -319,13 +324,14 @@ def run_detection(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | N
     tangent = continuation.tangent_at(problem, x0, p0, (np.zeros_like(x0), float(direction)), s)
     samples = [branch.sample(x0, p0, 0.0, tangent[1])]
     bifurcations, folds, brackets, status = [], [], [], "max steps"
-    step_size = f.ds
+    step_size, refused = f.ds, math.inf  # refused: the shortest step whose corrector failed
     for step in range(f.max_steps):
         last = samples[-1]
         target = last.data["lambda_bar"] + direction * step_size
         try:
             new = branch.advance(last, target, samples[-2] if len(samples) > 1 else None)
         except ConvergenceError as err:
+            refused = min(refused, step_size)
             step_size /= 2
             log(f"  step {step}: no point at lambda_bar = {target:.6f}, step -> {step_size:.3g} ({err})")
             if step_size < f.ds_min:
@@ -363,7 +369,7 @@ def run_detection(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | N
         if not lo < new.data["lambda_bar"] < hi:
             status = "lambda range"
             break
-        step_size = _next_stretch(samples, step_size)
+        step_size = min(_next_stretch(samples, step_size), REFUSED_SHARE * refused)
     seconds = time.perf_counter() - start
     counts = problem.counts
     out = {"geometry": scene.part("geometry")["geometry"], "material": scene.part("material")["material"],
