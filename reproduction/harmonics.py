@@ -20,6 +20,7 @@ Pure numpy and scipy: no finite elements.  Points are (n, 3) arrays of unit vect
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -173,10 +174,12 @@ def _candidates(l: int) -> dict[str, tuple[float, list[np.ndarray]]]:
     return out
 
 
-def axial_types(l: int) -> list[IsotropyType]:
+@functools.lru_cache(maxsize=None)
+def axial_types(l: int) -> tuple[IsotropyType, ...]:
     """The candidate subgroups whose fixed-point space in V_l is one-dimensional and which are the whole
     stabiliser of that vector among the candidates (no candidate of larger order fixes it): the directions along
-    which the equivariant branching lemma gives a branch."""
+    which the equivariant branching lemma gives a branch.  Computed once per degree (0.2 s for l = 5; a pattern
+    is classified at every point of a path); the vectors are read-only."""
     if l < 1:
         raise InputError(f"degree l = {l}: the isotropy types are for modes l >= 1")
     candidates = _candidates(l)
@@ -189,8 +192,9 @@ def axial_types(l: int) -> list[IsotropyType]:
         larger = [other for other, (o, gens) in candidates.items() if o > order
                   and all(np.allclose(rotation_matrix(l, g) @ v, v, atol=1e-8) for g in gens)]
         if not larger:
+            v.setflags(write=False)
             found.append(IsotropyType(name, tuple(generators), v))
-    return found
+    return tuple(found)
 
 
 def sphere_rule(n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -325,7 +325,8 @@ def check_which_branch_of_the_monolayer(out: dict) -> None:
         end = rows[-1]
         assert end["type"] == "O(2)^-", name
         others = min(d for t, d in end["distances"].items() if t != "O(2)^-")
-        assert end["type_distance"] < 0.25 * others, name  # measured 8e-5 to 0.099 against more than 1
+        # measured 8e-5 to 0.099; O(2)^- itself is 3.71 from its nearest other type (D5^d)
+        assert end["type_distance"] < 0.25 * others, name
         # one unstable direction (-1.33 to -1.44) and the two near-zero modes of the dimple's place on the
         # sphere (within +-0.08: zero on a perfect sphere), the rest stiff (0.89 and above)
         lowest = [v for v, _ in path["stability_end"]["lowest"]]

@@ -17,9 +17,11 @@ stiffness factor of `impedance.stiffness_factor`), near locking (t^e = 0.3, G^e 
 """
 
 
+import math
+
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 from strategies import walls
 from scipy.optimize import brentq
 
@@ -208,11 +210,13 @@ def test_DZ_is_symmetric_on_random_scenes(wall, u, V, m):
 
 @settings(max_examples=15, deadline=None)
 @given(wall_cases, st.floats(0, 1), st.floats(0, 0.6), st.integers(2, 12))
+@example((Geometry(0.65625, 1.0), Material(mu_ratio=1.0, Gd=math.inf, Ge=math.inf)), 0.78515625, 0.4375, 10)
 def test_batch_and_single_evaluations_agree(wall, u, V, m):
     """Round trip through a batch: a state evaluated alone and inside a batch gives the same g, to rounding (each
     state has its own step count, and a batch pads the shorter integrations with exact identity steps).  Rounding,
-    not 1e-12: batched and single matrix products sum in different orders, and over an integration of a thick
-    wall the difference grows (found: 2.7e-12 relative, t^d = 0.66, neo-Hookean, V̄ = 0.44, m = 10)."""
+    not 1e-12: batched and single matrix products sum in different orders, and over a long integration the
+    difference grows.  Measured: 300 random cases at most 1.8e-14 relative; the case found, a neo-Hookean DE
+    monolayer t^d = 0.66 stretched to lambda_i = 3.1 at V̄ = 0.44, m = 10, and its neighbours 1.5e-12 to 2.7e-12."""
     geometry, material = wall
     one = random_state(wall, u, V)
     lam = one.r_i[0] / one.R_i[0]

@@ -83,8 +83,7 @@ def energy_at(P: np.ndarray, energy: np.ndarray, volume: np.ndarray, levels: np.
     """Pi(P̄) at `levels` on one path of equilibria, cubic Hermite in P̄ with dPi/dP̄ = -V_cav (exact along any path
     of equilibria at held V̄); only the part of the path from its start on which P̄ is monotone is used."""
     P, energy, volume = (np.asarray(v, dtype=float) for v in (P, energy, volume))
-    steps = np.sign(np.diff(P))
-    n = len(P) if np.all(steps == steps[0]) else int(np.argmax(steps != steps[0])) + 1
+    n = _monotone(P)
     P, energy, volume = P[:n], energy[:n], volume[:n]
     order = np.argsort(P)
     levels = np.asarray(levels, dtype=float)
@@ -96,8 +95,7 @@ def energy_at(P: np.ndarray, energy: np.ndarray, volume: np.ndarray, levels: np.
 def barriers(rows: list[dict], levels) -> list[float]:
     """Pi of the saddle less Pi of the stable state at each load of `levels`: a path's rows split at its limit
     point (the largest |P̄|), each piece interpolated by `energy_at`."""
-    P = np.array([r["P"] for r in rows])
-    k = int(np.argmax(np.abs(P)))
+    k = _limit_index(rows)
     if k in (0, len(rows) - 1):
         raise InputError(f"the path has no limit point inside it (largest |P̄| at point {k} of {len(rows)})")
     stable, saddle = rows[: k + 1], rows[k:]
@@ -107,19 +105,13 @@ def barriers(rows: list[dict], levels) -> list[float]:
 
 
 # --- the finite-element computations ------------------------------------------------------------------------
-class _Shapes:
+def _departure(problem, x, p, m: int, offset: np.ndarray) -> np.ndarray:
     """The spherical-harmonic coefficients (degrees 0..12) of the radial departure of the outer surface from the
-    sphere at a state: u_R, plus the imperfection's own departure (the moved mesh nodes) in degree m."""
-
-    def __init__(self, problem, m: int, offset: np.ndarray):
-        self.problem, self.m, self.offset = problem, m, offset
-
-    def __call__(self, x, p) -> np.ndarray:
-        problem, m = self.problem, self.m
-        problem.load(x, p)
-        c = problem.outer_harmonics().coefficients(problem.model.w.x.array)
-        c[m * m:(m + 1) ** 2] += self.offset
-        return c
+    sphere at (x, p): u_R, plus `offset`, the imperfection's own departure (the moved mesh nodes) in degree m."""
+    problem.load(x, p)
+    c = problem.outer_harmonics().coefficients(problem.model.w.x.array)
+    c[m * m:(m + 1) ** 2] += offset
+    return c
 
 
 def _settings(side: str, max_steps: int) -> continuation.Settings:
@@ -127,13 +119,13 @@ def _settings(side: str, max_steps: int) -> continuation.Settings:
                                  max_steps=max_steps, reuse_factorisation=True)
 
 
-def _path_rows(result, shapes: _Shapes, m: int) -> list[dict]:
+def _path_rows(problem, result, m: int, offset: np.ndarray) -> list[dict]:
     """The points of a continuation run as plain rows, each with its departure from a sphere and its pattern."""
     lo, hi = SHAPE_DEGREES
     rows = []
     for k, point in enumerate(result.branch):
         d = point.data
-        c = shapes(result.branch.state(k), point.p)
+        c = _departure(problem, result.branch.state(k), point.p, m, offset)
         e = harmonics.degree_energies(c)
         shape = pattern(c[m * m:(m + 1) ** 2])
         rows.append({"P": float(point.p), "V": float(d["V"]), "lambda_bar": float(d["lambda_bar"]),
@@ -150,18 +142,13 @@ def _stability(problem, x, p) -> dict:
             "lowest": [[float(q.value), int(q.degree)] for q in spectrum.pairs[:6]]}
 
 
-def fundamental_at(problem, a, loads) -> list[tuple[np.ndarray, float, dict]]:
-    """The perfect fundamental states at the loads P̄ (pressure control), in the order given, each reached from
-    the last (the first from the sample a) by natural continuation (`continuation_problem.natural_to`): the
-    states and their observables."""
+def fundamental_at(problem, a, P: float) -> np.ndarray:
+    """The perfect fundamental state at the load P̄ (pressure control), reached from the sample a by natural
+    continuation (`continuation_problem.natural_to`)."""
     from reproduction.fem.continuation_problem import natural_to
 
     problem.load(a.x, a.p)
-    out = []
-    for P in loads:
-        x = natural_to(problem, float(P), "P")
-        out.append((x, float(P), problem.observables(x, float(P))))
-    return out
+    return natural_to(problem, P, "P")
 
 
 def imperfect_path(problem, x_start, P_start: float, coefficients: np.ndarray, side: str,
@@ -176,33 +163,30 @@ def imperfect_path(problem, x_start, P_start: float, coefficients: np.ndarray, s
     model = problem.model
     m = (len(coefficients) - 1) // 2
     nodes = model.msh.geometry.x.copy()
-    shapes = _Shapes(problem, m, amplitude * np.asarray(coefficients, dtype=float))
-    loaded = model.get_state()
     try:
         _moved(model, lambda: imperfections.harmonic(model.msh, coefficients, amplitude))
-        model.set_state(loaded)
         result = continuation.pseudo_arclength(problem, x_start, P_start, _settings(side, max_steps), quiet=quiet,
                                                label=label or "imperfect path", stop=lambda point: point.data["A"] > A_end)
-        rows = _path_rows(result, shapes, m)
+        rows = _path_rows(problem, result, m, amplitude * np.asarray(coefficients, dtype=float))
         stability = _stability(problem, result.branch.state(-1), result.branch[-1].p)
     finally:
-        _moved(model, lambda: model.msh.geometry.x.__setitem__(slice(None), nodes))
-        model.set_state(loaded)
-    P = np.array([r["P"] for r in rows])
-    k = int(np.argmax(np.abs(P)))
+        _moved(model, lambda: np.copyto(model.msh.geometry.x, nodes))
+    k = _limit_index(rows)
     last = rows[-1]
     return {"imperfection": pattern(coefficients), "amplitude": amplitude, "status": result.status, "rows": rows,
-            "limit": {"P": float(P[k]), "A": rows[k]["A"], "a": rows[k]["a"], "index": k},
+            "limit": {"P": rows[k]["P"], "A": rows[k]["A"], "a": rows[k]["a"], "index": k},
             "type": last["type"], "type_distance": last["type_distance"], "A": last["A"], "a": last["a"],
             "stability_end": stability}
 
 
 def _moved(model, move) -> None:
     """Move the mesh nodes (`move()`) and refresh the model's reference (its cavity volume at u = 0, the nodes'
-    actual coordinates), which `refresh_reference` reads from the state: at zero displacement."""
+    actual coordinates), which `refresh_reference` reads from the state: at zero displacement, the state kept."""
+    state = model.get_state()
     model.set_state(np.zeros(model.n_owned))
     move()
     model.refresh_reference()
+    model.set_state(state)
 
 
 def which_branch(scene, side: str = "compression", seeds=(1, 2, 3), log=None, comm=MPI.COMM_WORLD, mesh=None,
@@ -235,7 +219,8 @@ def which_branch(scene, side: str = "compression", seeds=(1, 2, 3), log=None, co
     if unknown:
         raise InputError(f"types {unknown} are not axial types of the critical degree m = {m}: "
                          f"{', '.join(harmonics.type_invariants(m))}")
-    ((x_start, P_start, _),) = fundamental_at(problem, det.brackets[0][0], [START_FRACTION * first["P"]])
+    P_start = START_FRACTION * first["P"]
+    x_start = fundamental_at(problem, det.brackets[0][0], P_start)
     runs = [(name, math.sqrt(4 * math.pi) * harmonics.signed_vector(m, name))
             for name in harmonics.type_invariants(m) if types is None or name in types]
     runs += [(f"seed {seed}", math.sqrt(4 * math.pi) * random_direction(m, seed)) for seed in seeds]
@@ -304,11 +289,11 @@ def axisymmetric_comparison(scene, side: str, path: dict, m: int, amplitude: flo
                           log=lambda msg: None)["first"]
     if found is None or found["m"] != m:
         raise ConvergenceError(f"the axisymmetric model's first bifurcation is not of mode {m}: {found}")
-    k = int(np.argmax(np.abs(P)))
-    P, A = P[k:][: _increasing(A[k:])], A[k:][: _increasing(A[k:])]
+    k = int(np.argmax(np.abs(P)))  # the axisymmetric path's limit point
+    P, A = P[k:][: _monotone(A[k:])], A[k:][: _monotone(A[k:])]
     rows = path["rows"][path["limit"]["index"]:]
     A3, P3 = np.array([r["A"] for r in rows]), np.array([r["P"] for r in rows])
-    A3, P3 = A3[: _increasing(A3)], P3[: _increasing(A3)]
+    A3, P3 = A3[: _monotone(A3)], P3[: _monotone(A3)]
     A_common = np.linspace(max(A[0], A3[0]), min(A[-1], A3[-1]), 5)
     P_axi = np.interp(A_common, A, P)
     P_3d = np.interp(A_common, A3, P3)
@@ -319,8 +304,15 @@ def axisymmetric_comparison(scene, side: str, path: dict, m: int, amplitude: flo
             "P_over_P_c": (P_axi / axi_c).tolist(), "P_over_P_c_3d": (P_3d / P_c).tolist()}
 
 
-def _increasing(values) -> int:
-    """The length of the prefix of `values` that increases strictly."""
-    v = np.asarray(values, dtype=float)
-    falls = np.nonzero(np.diff(v) <= 0)[0]
-    return int(falls[0]) + 1 if falls.size else len(v)
+def _monotone(values) -> int:
+    """The length of the prefix of `values` on which they move strictly in the direction of their first step."""
+    steps = np.sign(np.diff(np.asarray(values, dtype=float)))
+    if steps.size == 0:
+        return len(values)
+    turns = np.nonzero(steps != steps[0])[0]
+    return int(turns[0]) + 1 if turns.size else len(values)
+
+
+def _limit_index(rows: list[dict]) -> int:
+    """The limit point of a path under pressure control: the point of largest |P̄|."""
+    return int(np.argmax(np.abs([r["P"] for r in rows])))
