@@ -26,7 +26,8 @@ from typing import Callable
 from reproduction import paper
 from reproduction.errors import ConvergenceError, InputError
 from reproduction.scene import (CONTROLS, ELECTRICAL_READINGS, MESHES, FemSettings, Geometry, Loading, Material,
-                                PostbucklingSettings, Scene, StabilitySettings, default, parse_modes)
+                                PostbucklingSettings, Scene, StabilitySettings, WhichBranchSettings, default,
+                                parse_modes)
 
 COMMANDS: dict[str, tuple[str, Callable, Callable]] = {}
 
@@ -395,13 +396,16 @@ def _which_branch_arguments(p):
                    help="direction along the branch: lambda_i decreasing (compression) or increasing")
     p.add_argument("--mesh", choices=MESHES, default="coarse", help="3D mesh level (default coarse)")
     p.add_argument("--K", type=finite, default=default(FemSettings, "K"), help="bulk modulus ratio K/mu")
-    p.add_argument("--seeds", type=_seeds, default=(1, 2, 3),
-                   help="random imperfections, one per seed (comma-separated integers; default 1,2,3; 'none')")
+    seeds = ",".join(str(k) for k in default(WhichBranchSettings, "seeds"))
+    p.add_argument("--seeds", type=_seeds,
+                   help=f"random imperfections, one per seed (comma-separated integers; default {seeds}; 'none')")
     p.add_argument("--types", type=lambda text: tuple(text.split(",")),
                    help="the isotropy types to follow (default all of the critical degree, e.g. O(2)^-,D3^d)")
     p.add_argument("--imperfection", type=finite, default=None,
-                   help="RMS radial displacement delta of the mesh nodes by each imperfection (R_o = 1; default 1e-4)")
-    p.add_argument("--A-end", type=finite, default=None, help="stop each path when A passes this (default 0.08)")
+                   help="RMS radial displacement delta of the mesh nodes by each imperfection (R_o = 1; default "
+                        f"{default(WhichBranchSettings, 'imperfection'):g})")
+    p.add_argument("--A-end", type=finite, default=None,
+                   help=f"stop each path when A passes this (default {default(WhichBranchSettings, 'A_end'):g})")
     p.add_argument("--no-axisymmetric", action="store_true",
                    help="skip the axisymmetric model's path with the same imperfection")
     p.add_argument("--rows", action="store_true", help="include every path's points in the answer")
@@ -420,17 +424,18 @@ def _seeds(text: str) -> tuple[int, ...]:
          "threshold and at random (docs/fem3d.md)", _which_branch_arguments)
 def _which_branch(args):
     loading = Loading(control="P", V=args.V, side=args.side)
-    scene = scene_from(args, ("fem",), loading, fem=FemSettings(model="3d", mesh=args.mesh, K=args.K))
+    chosen = {k: v for k, v in (("seeds", args.seeds), ("types", args.types), ("imperfection", args.imperfection),
+                                ("A_end", args.A_end)) if v is not None}
+    scene = scene_from(args, ("which_branch",), loading, fem=FemSettings(model="3d", mesh=args.mesh, K=args.K),
+                       which_branch=WhichBranchSettings(axisymmetric=not args.no_axisymmetric, **chosen))
     try:
         importlib.import_module("reproduction.fem.model3d")
     except ImportError as err:
         raise _needs_fem("which-branch", err) from None
     _answer_from_rank_0()
-    from reproduction.fem import branches3d
+    from reproduction import pipeline
 
-    options = {k: v for k, v in (("amplitude", args.imperfection), ("A_end", args.A_end)) if v is not None}
-    answer = branches3d.which_branch(scene, args.side, seeds=args.seeds, types=args.types,
-                                     axisymmetric=not args.no_axisymmetric, **options)
+    (answer,) = pipeline.which_branch(scene).values()
     if not args.rows:
         for path in list(answer["typed"].values()) + answer["random"]:
             path.pop("rows")

@@ -11,11 +11,14 @@
   (Section 5; `reproduction.fem.detect`, imported only here and only when asked);
 * "postbuckling": per side, the post-buckling branches of Section 5.3 (`reproduction.fem.postbuckling`), from
   the stability threshold of the same scene;
+* "which_branch": per side, which branch the 3D balloon takes at its first (2m+1)-fold threshold: the paths of
+  balloons imperfect along each isotropy type and at random (`reproduction.fem.branches3d`, settings in
+  `scene.which_branch`);
 * "physics": always: the layers and fields present and the solvers that ran.
 
 No electric unknowns exist without a voltage or a DE layer (the radial solution has Q = 0, the impedance method
 the mechanical Stroh system, the finite elements no potential), no elastic layer at t^e = 1, and dolfinx is
-never imported unless "fem" or "postbuckling" is asked.
+never imported unless "fem", "postbuckling" or "which_branch" is asked.
 
 Every answer is plain data (JSON); bulky columns (`BULKY`: the loading curve, branch points) go to CSV files and
 are left out of the printed answer.  `run_many` answers a list of scenes, batching their stability searches
@@ -53,11 +56,11 @@ def physics(scene: Scene) -> dict:
     solvers = ["radial"] if asks & {"fundamental", "limit_points", "stability", "postbuckling"} else []
     if asks & {"stability", "postbuckling"}:
         solvers.append("impedance")
-    if asks & {"fem", "postbuckling"}:
+    if asks & {"fem", "postbuckling", "which_branch"}:
         solvers.append("finite elements (dolfinx)")
-    if "fem" in asks:
+    if asks & {"fem", "which_branch"}:
         solvers.append("SLEPc eigenvalues")
-    if "postbuckling" in asks:
+    if asks & {"postbuckling", "which_branch"}:
         solvers.append("pseudo-arclength continuation")
     return {"layers": [name for name, present in (("de", scene.has_de_layer), ("elastic", scene.has_elastic_layer))
                        if present],
@@ -340,6 +343,17 @@ def fem(scene: Scene, store: Store | None = None, log=None, xdmf: str | None = N
     return out
 
 
+def which_branch(scene: Scene, store: Store | None = None, log=None) -> dict:
+    """{side: answer} of which branch the 3D balloon takes at its first threshold on each side
+    (`fem.branches3d.which_branch`, the settings of `scene.which_branch`; the keys of the `which-branch` command)."""
+    from reproduction.fem import branches3d
+
+    store = store or Store(None)
+    return {side: store.memo("which-branch", {**fem_parts(scene, side), **scene.part("which_branch")},
+                             lambda s=side: branches3d.which_branch(scene, s, log=log), label_of(scene, side))
+            for side in scene.loading.sides}
+
+
 def postbuckling(scene: Scene, store: Store | None = None, quiet: bool = False) -> dict:
     """{side: summary} of the post-buckling branches (the keys of the `postbuckling` command)."""
     from reproduction.fem import postbuckling as fem_postbuckling
@@ -376,6 +390,8 @@ def run(scene: Scene, store: Store | None = None, log=None, quiet: bool = False,
             out[ask] = fem(scene, store, log=log, xdmf=xdmf)
         elif ask == "postbuckling":
             out[ask] = postbuckling(scene, store, quiet=quiet)
+        elif ask == "which_branch":
+            out[ask] = which_branch(scene, store, log=log)
         seconds = time.perf_counter() - start
         if not quiet and seconds > 1.0:
             print(f"{scene.name or label_of(scene)}: {ask} in {seconds:.1f} s", file=sys.stderr, flush=True)

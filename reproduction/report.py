@@ -4,7 +4,8 @@
 * `results.json`: every answer in full (JSON; a number not found is null, with a reason beside it);
 * one CSV per table (`# key = value` parameter lines, a header, rows): `fundamental.csv` (the loading curve),
   `limit_points.csv`, `stability-<side>.csv` (the first root of every mode), `fem-<side>.csv` (the points of the
-  finite-element branch), `postbuckling-<side>.csv` (one row per branch; each branch's own CSV is in the store);
+  finite-element branch), `postbuckling-<side>.csv` (one row per branch; each branch's own CSV is in the store),
+  `which_branch-<side>.csv` (one row per imperfect 3D balloon: its limit point and the pattern it ends in);
 * `report.md`: one section per ask with its numbers and its figure (`figures/<ask>.png`, drawn by
   `python -m figures.report DIR` in its own process: this package does no plotting);
 * `store/`: the results store of the run (a rerun reads it back instead of recomputing).
@@ -48,6 +49,18 @@ def _scene_summary(scene: Scene) -> str:
             f"{'yes' if p['electric_field'] else 'no'}; solvers: {', '.join(p['solvers'])}.")
 
 
+def which_branch_rows(answer: dict) -> list[dict]:
+    """One row per imperfect balloon of a `which_branch` answer (one side): the imperfection, the limit point
+    (P̄, P̄/P̄_c, A), where the path ended and in which pattern, and the unstable directions there."""
+    P_c = answer["detection"]["P"]
+    paths = [(name, p) for name, p in answer["typed"].items()]
+    paths += [(f"seed {k}", p) for k, p in enumerate(answer["random"], 1)]
+    return [{"imperfection": name, "limit_P": p["limit"]["P"], "limit_P_over_P_c": p["limit"]["P"] / P_c,
+             "limit_A": p["limit"]["A"], "end_A": p["A"], "end_pattern": p["type"],
+             "end_pattern_distance": p["type_distance"], "unstable_at_end": p["stability_end"]["n_unstable"]}
+            for name, p in paths]
+
+
 def _section(ask: str, answer: dict) -> str:
     lines = [f"## {ask}\n"]
     if ask == "fundamental":
@@ -89,6 +102,15 @@ def _section(ask: str, answer: dict) -> str:
             lines.append(f"**{side}**: impedance threshold m = {a['m']} at P̄_c = {a['P_c']:.6g}; {a['dofs']} DOFs.\n")
             lines.append(_table(a["branches"], ["branch", "status", "points", "departure_P", "departure_offset",
                                                 "max_abs_A"]))
+    elif ask == "which_branch":
+        for side, a in answer.items():
+            d, verdict = a["detection"], a["verdict"]
+            lines.append(f"**{side}** ({a['dofs']} DOFs, mesh {a['mesh']}, {a['seconds']:.0f} s): the 3D crossing "
+                         f"m = {d['m']} ({d['multiplicity']} eigenvalues) at P̄_c = {d['P']:.6g}; imperfection RMS "
+                         f"{a['imperfection']:g}. Lowest limit load: {verdict['lowest_limit_load']}; the random "
+                         f"imperfections end in {', '.join(verdict['taken']) or '(none followed)'}.\n")
+            lines.append(_table(which_branch_rows(a), ["imperfection", "limit_P", "limit_P_over_P_c", "limit_A",
+                                                       "end_pattern", "end_pattern_distance", "unstable_at_end"]))
     if ask in FIGURES:
         lines.append(f"![{FIGURES[ask]}](figures/{ask}.png)\n")
     return "\n".join(lines)
@@ -108,6 +130,8 @@ def tables(answers: dict) -> dict[str, list[dict]]:
         out[f"fem-{side}"] = [{k: v for k, v in p.items() if not isinstance(v, dict)} for p in a.get("points", [])]
     for side, a in answers.get("postbuckling", {}).items():
         out[f"postbuckling-{side}"] = [{k: v for k, v in b.items() if not isinstance(v, dict)} for b in a["branches"]]
+    for side, a in answers.get("which_branch", {}).items():
+        out[f"which_branch-{side}"] = which_branch_rows(a)
     return out
 
 

@@ -5,7 +5,7 @@ stepped, the fixed one, the direction), what is asked and every numerical settin
 is immutable, validates itself on construction (raising `InputError` with the parameter and the reason),
 serialises to and from JSON and TOML, and decides which physics is present.  `reproduction.pipeline` computes
 exactly the scene's `asks` and only the physics present: no electric problem without a voltage or a DE layer,
-no elastic layer at t^e = 1, no finite elements unless "fem" or "postbuckling" is asked.
+no elastic layer at t^e = 1, no finite elements unless "fem", "postbuckling" or "which_branch" is asked.
 
 Every default of the project is defined here, once: the command line, the figures and the claims read them.
 
@@ -42,7 +42,7 @@ COUNTED_CONTROLS = ("Q", "gas", "volume")
 ELECTRICAL_CONTROLS = ("V", "Q")
 #: The controls whose paths only inflate (a voltage, a charge or a gas cannot deflate the balloon).
 INFLATING_CONTROLS = ("V", "Q", "gas")
-ASKS = ("fundamental", "limit_points", "stability", "fem", "postbuckling")
+ASKS = ("fundamental", "limit_points", "stability", "fem", "postbuckling", "which_branch")
 SIDES = ("compression", "extension", "both")
 # How the coating meets the electrode at r_m in the incremental problem (see docs/incremental.md).
 ELECTRICAL_READINGS = ("grounded-interface", "passive-coating")
@@ -493,6 +493,38 @@ class PostbucklingSettings:
 
 
 @dataclass(frozen=True)
+class WhichBranchSettings:
+    """Which branch a balloon takes at the first (2m+1)-fold threshold of the 3D model (the `which_branch` ask,
+    `reproduction.fem.branches3d`): the mesh moved radially by an imperfection of RMS `imperfection` (R_o = 1)
+    along each isotropy type of the critical degree (`types`; empty: all of them) and at random (one per seed in
+    `seeds`), each path followed through its limit point until A passes `A_end`; `axisymmetric`: also the
+    axisymmetric model's path with the same imperfection."""
+
+    seeds: tuple[int, ...] = (1, 2, 3)
+    types: tuple[str, ...] = ()
+    imperfection: float = 1e-4
+    A_end: float = 0.08
+    axisymmetric: bool = True
+
+    def __post_init__(self) -> None:
+        seeds = (self.seeds,) if isinstance(self.seeds, (int, float)) else tuple(self.seeds)
+        object.__setattr__(self, "seeds", tuple(dict.fromkeys(_integer("seed", k, 0) for k in seeds)))
+        types = (self.types,) if isinstance(self.types, str) else tuple(self.types)
+        object.__setattr__(self, "types", tuple(dict.fromkeys(str(t) for t in types)))
+        delta = _number("imperfection", self.imperfection)
+        if not 0.0 < delta < 0.01:
+            raise InputError(f"imperfection {delta:g}: the RMS radial displacement of the nodes needs "
+                             "0 < delta < 0.01 (R_o = 1)")
+        object.__setattr__(self, "imperfection", delta)
+        A_end = _number("A_end", self.A_end)
+        if not 0.0 < A_end < 1.0:
+            raise InputError(f"A_end = {A_end:g}: the amplitude at which the paths stop must lie in (0, 1)")
+        object.__setattr__(self, "A_end", A_end)
+        if not isinstance(self.axisymmetric, bool):
+            raise InputError(f"axisymmetric must be true or false, got {self.axisymmetric!r}")
+
+
+@dataclass(frozen=True)
 class Numerics:
     """The radially symmetric solution: Gauss-Legendre points per layer, and the points of the loading curve."""
 
@@ -505,7 +537,8 @@ class Numerics:
 
 
 PARTS = {"geometry": Geometry, "material": Material, "loading": Loading, "stability": StabilitySettings,
-         "fem": FemSettings, "postbuckling": PostbucklingSettings, "numerics": Numerics}
+         "fem": FemSettings, "postbuckling": PostbucklingSettings, "which_branch": WhichBranchSettings,
+         "numerics": Numerics}
 
 
 @dataclass(frozen=True)
@@ -519,6 +552,7 @@ class Scene:
     stability: StabilitySettings = field(default_factory=StabilitySettings)
     fem: FemSettings = field(default_factory=FemSettings)
     postbuckling: PostbucklingSettings = field(default_factory=PostbucklingSettings)
+    which_branch: WhichBranchSettings = field(default_factory=WhichBranchSettings)
     numerics: Numerics = field(default_factory=Numerics)
     name: str = ""
 
@@ -531,6 +565,9 @@ class Scene:
             raise InputError("a voltage needs a DE layer: t^d = 1 is the elastic monolayer, set V̄ = 0 and control P")
         if "postbuckling" in self.asks and self.loading.control != "P":
             raise InputError("post-buckling branches are followed in P̄ (Section 5.3): the loading control must be P")
+        if "which_branch" in self.asks and (self.fem.model != "3d" or self.loading.control != "P"):
+            raise InputError("which branch is asked of the 3D model along a pressure-controlled path: set "
+                             "fem.model = '3d' and loading.control = 'P'")
         counted = self.postbuckling.controls
         if "Q" in counted and not self.has_electric_field:
             raise InputError("a charge-control count needs a DE layer and a voltage (V̄ != 0)")
@@ -563,7 +600,7 @@ class Scene:
 
     @property
     def needs_finite_elements(self) -> bool:
-        return "fem" in self.asks or "postbuckling" in self.asks
+        return bool({"fem", "postbuckling", "which_branch"} & set(self.asks))
 
     def replace(self, **changes: Any) -> "Scene":
         """A copy with some parts replaced (validated again).  A part may be given as a dict of the fields that

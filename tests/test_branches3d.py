@@ -63,3 +63,59 @@ def test_barrier_is_the_saddle_less_the_stable_state_at_equal_load():
     assert branches3d.barriers(rows, levels) == pytest.approx(2.5 * (levels + 0.046) ** 2, abs=1e-14)
     with pytest.raises(InputError, match="no limit point"):
         branches3d.barriers(rows[:7], levels)
+
+
+def _path(P, A, pattern, distance):
+    return {"limit": {"P": P, "A": A, "a": A, "index": 3}, "A": 0.081, "type": pattern, "type_distance": distance,
+            "stability_end": {"n_unstable": 1, "lowest": [[-1.4, 5]]}, "rows": []}
+
+
+def test_which_branch_is_an_ask_of_a_scene_kept_in_the_store(tmp_path, monkeypatch):
+    """A scene file asks `which_branch`; the pipeline hands `branches3d.which_branch` the scene with its
+    [which_branch] settings and keeps the answer, keyed on them: a rerun reads it, a new imperfection computes;
+    the run's report has a row per imperfect balloon (its limit load over P̄_c, the pattern it ends in)."""
+    from reproduction import pipeline, report
+    from reproduction.scene import Scene
+    from reproduction.store import Store
+
+    calls = []
+
+    def fake(scene, side, log=None):
+        calls.append((side, scene.which_branch))
+        return {"m": 5, "dofs": 100, "mesh": "coarse", "seconds": 1.0, "imperfection": scene.which_branch.imperfection,
+                "detection": {"P": -0.05, "m": 5, "multiplicity": 11},
+                "typed": {"O(2)^-": _path(-0.045, 0.01, "O(2)^-", 1e-4)},
+                "random": [_path(-0.046, 0.012, "O(2)^-", 0.03)],
+                "verdict": {"lowest_limit_load": "O(2)^-", "taken": ["O(2)^-"], "most_taken": "O(2)^-"}}
+
+    monkeypatch.setattr(branches3d, "which_branch", fake)
+    text = """asks = ["which_branch"]
+[geometry]
+td = 0.9
+te = 1.0
+[loading]
+control = "P"
+V = 0.3
+side = "compression"
+[fem]
+model = "3d"
+[which_branch]
+seeds = [4]
+imperfection = 2e-4
+"""
+    scene = Scene.from_toml(text)
+    first = pipeline.run(scene, Store(tmp_path / "store"), quiet=True)
+    again = pipeline.run(scene, Store(tmp_path / "store"), quiet=True)
+    assert first["which_branch"] == again["which_branch"] and first["which_branch"]["compression"]["imperfection"] == 2e-4
+    assert calls == [("compression", scene.which_branch)] and scene.which_branch.seeds == (4,)
+    assert "SLEPc eigenvalues" in first["physics"]["solvers"] and "impedance" not in first["physics"]["solvers"]
+    pipeline.run(scene.replace(which_branch={"imperfection": 1e-4}), Store(tmp_path / "store"), quiet=True)
+    assert len(calls) == 2 and calls[1][1].imperfection == 1e-4
+
+    report.write(tmp_path / "run", scene, first)
+    rows = report.which_branch_rows(first["which_branch"]["compression"])
+    assert [r["imperfection"] for r in rows] == ["O(2)^-", "seed 1"]
+    assert rows[0]["limit_P_over_P_c"] == pytest.approx(0.9) and rows[1]["end_pattern"] == "O(2)^-"
+    csv_text = (tmp_path / "run" / "which_branch-compression.csv").read_text()
+    assert "limit_P_over_P_c" in csv_text and "seed 1" in csv_text
+    assert "m = 5 (11 eigenvalues) at P̄_c = -0.05" in (tmp_path / "run" / "report.md").read_text()

@@ -11,6 +11,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -156,9 +157,9 @@ def test_fundamental_state_agrees_with_the_radial_solution(small_bilayer):
     ref = radial.state_at_stretch(radial.equilibria(-0.3, 0.3, g, MAT)[0], 0.3, g, MAT)
     lo, hi = model.inner_stretches()
     assert model.mean_inner_stretch() == pytest.approx(ref.lambda_i, abs=2e-4)
-    # the nodal stretches bracket it; on the small mesh (size 0.35) the discretisation spreads them by about 4%
-    # (0.952-0.990 seen), so their spread is no check of the solution here
-    assert lo <= ref.lambda_i + 2e-4 and hi >= ref.lambda_i - 2e-4
+    # every node of the inner surface, once the pins' translation is taken off (measured 0.97088-0.97103 against
+    # 0.97100 on the small mesh): a radially symmetric state
+    assert abs(lo - ref.lambda_i) < 3e-4 and abs(hi - ref.lambda_i) < 3e-4
     # the true field |E| = |F^-T E_L| at the cell midpoints of the DE layer, against E(R) of the radial solution
     space = compat.function_space(model.msh, compat.scalar_element(model.msh, 0, "DG"))
     phi = ufl.split(model.w)[model._field_index["phi"]]
@@ -182,6 +183,37 @@ def test_fundamental_state_agrees_with_the_radial_solution(small_bilayer):
     elastic_nodes = dolfinx.fem.locate_dofs_topological(model.W.sub(model._field_index["phi"]), 3,
                                                         model.cell_tags.find(ELASTIC))
     assert np.all(model.w.x.array[elastic_nodes] == 0.0) and phi_dofs.size > elastic_nodes.size
+
+
+def _inner_face_modes(kappa_pointwise, P=-0.54, nev=8) -> list[tuple[float, float, float]]:
+    """(eigenvalue, purity of its degree, max |u| on the inner face) of the lowest `nev` pairs of the small
+    bilayer at V̄ = 0.3 and P̄, each mode scaled to a unit RMS u_R on the outer surface."""
+    from reproduction.fem.continuation_problem import natural_to
+
+    model = ShellModel(Geometry(0.9, 0.9), MAT, Model3DOptions(mesh=SMALL, kappa_pointwise=kappa_pointwise))
+    problem = loaded(model, V=0.3)
+    problem.nev = nev
+    x = natural_to(problem, P, "P")
+    inner = model.owned_surface_nodes(INNER)
+    out = []
+    for q in problem.spectrum(x, P).pairs:
+        values = np.zeros(model.n_local)
+        values[: model.n_owned] = q.vector
+        out.append((q.value, q.purity, float(np.linalg.norm(model.displacement(values)[inner], axis=1).max())))
+    return out
+
+
+def test_the_mixed_form_has_no_spurious_modes_of_the_inner_face():
+    """At P̄ = -0.54 the hydrostatic pre-stress at the DE layer's inner face is about 0.5 mu^d.  With the P1
+    pressure alone a mode of that face (impure in degree, large there: measured purity 0.52, max |u| 10.1 against
+    2.0-2.6 for the global modes) comes among the lowest, and on the coarse mesh five such modes are unstable,
+    which neither the impedance method nor the axisymmetric model has (docs/fem3d.md); the pointwise share
+    K_pw = 10 mu of the volume penalty removes them and leaves the global modes (degree 2: 6.54 against 6.50)."""
+    spurious = _inner_face_modes(0.0)
+    assert any(purity < 0.8 and size > 5 for _, purity, size in spurious)
+    kept = _inner_face_modes(None)  # the default pointwise share
+    assert all(purity > 0.95 and size < 4 for _, purity, size in kept)
+    assert kept[0][0] == pytest.approx(spurious[0][0], rel=0.02)  # the degree-2 cluster: 6.54 and 6.50
 
 
 def test_iterative_solver_agrees_with_the_direct_one(small_bilayer):
@@ -305,10 +337,11 @@ def test_crossing_converges_with_the_mesh(monolayer):
 @pytest.mark.slow
 def test_every_imperfect_monolayer_ends_in_one_axisymmetric_dimple():
     """Which branch (docs/fem3d.md): the DE monolayer's meshes moved by delta = 1e-4 along each isotropy type of
-    m = 5 and at random (three seeds).  About 37 minutes on one rank."""
-    from reproduction.fem import branches3d
-
-    out = branches3d.which_branch(scene3d(1.0), "compression", seeds=(1, 2, 3), log=lambda msg: None)
+    m = 5 and at random (three seeds), as the example scene asks it.  About 40 minutes on one rank."""
+    scene = Scene.load(str(Path(__file__).resolve().parents[1] / "examples" / "which_branch_de_monolayer.toml"))
+    parts = ("geometry", "material", "loading", "fem")
+    assert scene.part(*parts) == scene3d(1.0).part(*parts)
+    (out,) = pipeline.which_branch(scene, log=lambda msg: None).values()
     check_which_branch_of_the_monolayer(out)
 
 

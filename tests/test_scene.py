@@ -8,7 +8,7 @@ import pytest
 
 from reproduction.errors import InputError
 from reproduction.scene import (FemSettings, Geometry, Loading, Material, PostbucklingSettings, Scene,
-                                StabilitySettings, default)
+                                StabilitySettings, WhichBranchSettings, default)
 
 
 def bilayer(**loading):
@@ -48,6 +48,13 @@ def bilayer(**loading):
     (lambda: FemSettings(K=0), "positive"),
     (lambda: Scene(Geometry(1.0, 0.8), loading=Loading(V=0.1)), "needs a DE layer"),
     (lambda: Scene(Geometry(0.9, 0.8), asks=("everything",)), "unknown request"),
+    (lambda: WhichBranchSettings(imperfection=0.5), "0 < delta < 0.01"),
+    (lambda: WhichBranchSettings(A_end=-1.0), "must lie in (0, 1)"),
+    (lambda: WhichBranchSettings(seeds=(1, 2.5)), "integer"),
+    (lambda: WhichBranchSettings(axisymmetric="yes"), "true or false"),
+    (lambda: Scene(Geometry(0.9, 1.0), asks=("which_branch",)), "fem.model = '3d'"),
+    (lambda: Scene(Geometry(0.9, 1.0), loading=Loading(control="V"), asks=("which_branch",),
+                   fem=FemSettings(model="3d")), "pressure-controlled"),
 ])
 def test_invalid_scenes_are_rejected_with_a_reason(make, words):
     with pytest.raises(InputError, match=re.escape(words)):
@@ -70,6 +77,10 @@ def test_round_trip_json_and_toml():
     assert Scene.from_toml(scene.to_toml()) == scene
     assert math.isinf(Scene.from_toml(scene.to_toml()).material.Gd)
     assert scene.to_dict()["stability"]["beyond"] == "6-9"        # ranges stay compact in files
+    asked = Scene(Geometry(0.9, 0.9), loading=Loading(V=0.3), asks=("which_branch",), fem=FemSettings(model="3d"),
+                  which_branch=WhichBranchSettings(seeds=(), types=("O(2)+", "O-"), axisymmetric=False))
+    assert Scene.from_toml(asked.to_toml()) == asked and Scene.from_json(asked.to_json()) == asked
+    assert asked.needs_finite_elements and asked.which_branch.types == ("O(2)+", "O-")
     assert scene.stability.beyond == (6, 7, 8, 9)
 
 

@@ -49,10 +49,6 @@ from scipy.interpolate import CubicHermiteSpline
 from reproduction import continuation, harmonics
 from reproduction.errors import ConvergenceError, InputError
 
-#: the RMS radial displacement of the nodes by an imperfection, delta (in R_o)
-IMPERFECTION = 1e-4
-#: paths end once A (Section 5.3) passes this
-A_END = 0.08
 #: the imperfect paths start from the perfect fundamental state at this fraction of the critical load
 START_FRACTION = 0.9
 #: loads at which the barriers are compared: these fractions of the way from the start load to the lowest limit
@@ -152,7 +148,7 @@ def fundamental_at(problem, a, P: float) -> np.ndarray:
 
 
 def imperfect_path(problem, x_start, P_start: float, coefficients: np.ndarray, side: str,
-                   amplitude: float = IMPERFECTION, A_end: float = A_END, max_steps: int = 80, label: str = "",
+                   amplitude: float, A_end: float, max_steps: int = 80, label: str = "",
                    quiet: bool = True) -> dict:
     """The path of the shell whose mesh is moved radially by amplitude f, f = sum_k c_k Y_mk with the given
     coefficients (|c| = sqrt(4 pi): f of unit RMS), from the perfect fundamental state (x_start, P_start) through
@@ -189,22 +185,18 @@ def _moved(model, move) -> None:
     model.set_state(state)
 
 
-def which_branch(scene, side: str = "compression", seeds=(1, 2, 3), log=None, comm=MPI.COMM_WORLD, mesh=None,
-                 types: list | None = None, amplitude: float = IMPERFECTION, A_end: float = A_END,
-                 axisymmetric: bool = True) -> dict:
-    """The module docstring's computations for `scene` (3D model, pressure control) on `side`: plain data with
-    `detection` (the first crossing of the 3D detection), `typed` {type: path}, `random` [path per seed],
-    `barriers` at common loads, `axisymmetric` (the axisymmetric model's imperfect path with the same imperfection
-    against the 3D path of the axisymmetric type) and `verdict`."""
+def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD, mesh=None) -> dict:
+    """The module docstring's computations for `scene` (3D model, pressure control) on `side`, with the settings
+    of `scene.which_branch` (seeds, types, imperfection, A_end, axisymmetric): plain data with `detection` (the
+    first crossing of the 3D detection), `typed` {type: path}, `random` [path per seed], `barriers` at common
+    loads, `axisymmetric` (the axisymmetric model's imperfect path with the same imperfection against the 3D path
+    of the axisymmetric type) and `verdict`."""
     from reproduction.fem import detect3d
 
     if scene.loading.control != "P":
         raise InputError(f"control {scene.loading.control!r}: which branch is computed along a pressure-controlled path")
-    if not 0 < amplitude < 0.01:
-        raise InputError(f"imperfection {amplitude:g}: the RMS radial displacement of the nodes needs 0 < delta < 0.01 "
-                         "(R_o = 1)")
-    if not 0 < A_end < 1:
-        raise InputError(f"A_end = {A_end:g}: the amplitude at which the paths stop must lie in (0, 1)")
+    settings = scene.which_branch
+    amplitude, A_end = settings.imperfection, settings.A_end
     rank0 = comm.rank == 0
     if log is None:
         log = (lambda msg: print(msg, file=sys.stderr, flush=True)) if rank0 else (lambda msg: None)
@@ -215,15 +207,16 @@ def which_branch(scene, side: str = "compression", seeds=(1, 2, 3), log=None, co
     if first is None:
         raise ConvergenceError(f"no bifurcation to leave: {det.out.get('reason')}")
     m = int(first["m"])
-    unknown = sorted(set(types or ()) - set(harmonics.type_invariants(m)))
+    types = settings.types
+    unknown = sorted(set(types) - set(harmonics.type_invariants(m)))
     if unknown:
         raise InputError(f"types {unknown} are not axial types of the critical degree m = {m}: "
                          f"{', '.join(harmonics.type_invariants(m))}")
     P_start = START_FRACTION * first["P"]
     x_start = fundamental_at(problem, det.brackets[0][0], P_start)
     runs = [(name, math.sqrt(4 * math.pi) * harmonics.signed_vector(m, name))
-            for name in harmonics.type_invariants(m) if types is None or name in types]
-    runs += [(f"seed {seed}", math.sqrt(4 * math.pi) * random_direction(m, seed)) for seed in seeds]
+            for name in harmonics.type_invariants(m) if not types or name in types]
+    runs += [(f"seed {seed}", math.sqrt(4 * math.pi) * random_direction(m, seed)) for seed in settings.seeds]
     paths = {}
     for label, coefficients in runs:
         log(f"{label}: imperfection of RMS {amplitude:g}, from P̄ = {P_start:.6g} "
@@ -248,7 +241,7 @@ def which_branch(scene, side: str = "compression", seeds=(1, 2, 3), log=None, co
     random_paths = [p for label, p in paths.items() if label.startswith("seed")]
     compared = {}
     axisymmetric_type = "O(2)^-" if m % 2 else "O(2)+"
-    if axisymmetric and axisymmetric_type in typed:
+    if settings.axisymmetric and axisymmetric_type in typed:
         compared = axisymmetric_comparison(scene, side, typed[axisymmetric_type], m, amplitude, A_end, first["P"])
     lowest = min(typed, key=lambda name: abs(typed[name]["limit"]["P"])) if typed else None
     taken = [p["type"] for p in random_paths]

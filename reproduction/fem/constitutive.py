@@ -49,10 +49,12 @@ def volumetric_energy(J, K):
     return K / 2 * ufl.ln(J) ** 2
 
 
-def mixed_volumetric_energy(J, p, K):
-    """p log J - p^2/(2K): stationary in p at p = K log J, where it equals K/2 (log J)^2 (`volumetric_energy`).
-    With p an unknown field (the mixed displacement-pressure form) the volume penalty is imposed weakly."""
-    return p * ufl.ln(J) - p**2 / (2 * K)
+def mixed_volumetric_energy(J, p, K, K_pointwise=0.0):
+    """K_pointwise/2 (log J)^2 + p log J - p^2/(2 (K - K_pointwise)): stationary in p at p = (K - K_pointwise)
+    log J, where it equals K/2 (log J)^2 (`volumetric_energy`).  With p an unknown field (the mixed
+    displacement-pressure form) the share K - K_pointwise of the volume penalty is imposed weakly, K_pointwise at
+    every point."""
+    return K_pointwise / 2 * ufl.ln(J) ** 2 + p * ufl.ln(J) - p**2 / (2 * (K - K_pointwise))
 
 
 def electric_energy(F, E_L):
@@ -61,12 +63,13 @@ def electric_energy(F, E_L):
     return -ufl.det(F) / 2 * ufl.dot(E_L, ufl.inv(C) * E_L)
 
 
-def layer_energy(F, mu, G, kappa, E_L=None, p=None):
+def layer_energy(F, mu, G, kappa, E_L=None, p=None, kappa_pointwise=0.0):
     """W* of one layer of shear modulus mu, Gent parameter G and bulk modulus kappa mu; the electric part when
     a Lagrangian field E_L is given (the DE layer under a voltage); the volume penalty in the mixed form when a
-    pressure field p is given."""
+    pressure field p is given (kappa_pointwise mu of it imposed at every point)."""
     J = ufl.det(F)
-    volumetric = volumetric_energy(J, kappa * mu) if p is None else mixed_volumetric_energy(J, p, kappa * mu)
+    volumetric = (volumetric_energy(J, kappa * mu) if p is None
+                  else mixed_volumetric_energy(J, p, kappa * mu, kappa_pointwise * mu))
     W = gent_energy(isochoric_first_invariant(F), mu, G) + volumetric
     if E_L is not None:
         W = W + electric_energy(F, E_L)

@@ -27,10 +27,13 @@ the path between a and b (a point on a hyperplane along the secant, outside the 
 that changed sign in it has one degree m and it spans at most WINDOW |P̄|.  The crossing P̄_c is the zero of the
 mean of the 2m+1 lowest degree-m eigenvalues, linear between a and b (a cluster's mean is smooth where its
 members cross each other; the eigenvalues are linear in the load to 1e-3 there), and `split` the spread of the
-members' own zeros.  The multiplicity is the number of eigenvalues that changed sign between a and b: how many
-cross together within the window.  m and its purity are the spherical-harmonic content of the span of those
-eigenvectors at b (`harmonics.degree_energies` of their u_R, summed), and `rank` the numerical rank of their
-degree-m coefficients (2m+1 when they span the whole of Y_m).  Degree 0 (the breathing mode, dV_cav != 0) is a
+members' own zeros.  The multiplicity is the number of eigenvalues that cross together: whose zeros, linear
+through a and b, lie within WINDOW |P̄| of the first one's (a bracket may be shorter than the window, so counting
+only the sign changes between a and b would depend on where the samples fell: on the coarse t^e = 0.9 bilayer 5
+of the 9 degree-4 eigenvalues changed sign in a bracket of 1.7% of the load, the nine zeros spread over 2.9%).
+m and its purity are the spherical-harmonic content of the span of those eigenvectors at b
+(`harmonics.degree_energies` of their u_R, summed), and `rank` the numerical rank of their degree-m coefficients
+(2m+1 when they span the whole of Y_m).  Degree 0 (the breathing mode, dV_cav != 0) is a
 fold of the load (the path turns there).
 
 Bifurcations and folds are listed in the order met; `first` is the first bifurcation.  A stall before any
@@ -186,6 +189,17 @@ def _first_zero(a: Sample, b: Sample) -> float:
     return float(min(crossing)) if crossing else 0.5
 
 
+def _crossing_together(a: Sample, b: Sample) -> int:
+    """How many eigenvalues positive at a have their zero, linear through a and b (sorted values), within WINDOW
+    of the load of the first that changes sign in [a, b]."""
+    ea, eb = np.sort(a.spectrum.values), np.sort(b.spectrum.values)
+    k = min(len(ea), len(eb))
+    falling = [i for i in range(k) if ea[i] > 0 and eb[i] < ea[i]]
+    loads = np.array([a.p + ea[i] / (ea[i] - eb[i]) * (b.p - a.p) for i in falling])
+    first = a.p + _first_zero(a, b) * (b.p - a.p)
+    return int(np.count_nonzero(np.abs(loads - first) <= WINDOW * abs(first)))
+
+
 def _crossed_degrees(a: Sample, b: Sample) -> set:
     """Degrees of the eigenvectors at b whose eigenvalues are negative there and were not at a (by count)."""
     n_a, n_b = a.n_unstable, b.n_unstable
@@ -239,11 +253,12 @@ def _locate(branch: _Branch, a: Sample, b: Sample, load: str) -> dict:
             a = c
     lam_c = a.data["lambda_bar"] + t * (b.data["lambda_bar"] - a.data["lambda_bar"])
     other = "V" if load == "P" else "P"
+    together = _crossing_together(a, b)
     event = {load: float(p_c), other: float(a.data[other]), "lambda_i": float(lam_c),
-             "path_turns": bool(a.tangent_p * b.tangent_p < 0), "multiplicity": b.n_unstable - a.n_unstable}
+             "path_turns": bool(a.tangent_p * b.tangent_p < 0), "multiplicity": together}
     if m == 0:
         return {**event, "kind": "fold", "m": 0}
-    degree, purity, rank = _subspace(b, b.n_unstable)
+    degree, purity, rank = _subspace(b, a.n_unstable + together)
     branch.log(f"    {load}̄ = {a.p:.6g} .. {b.p:.6g}: {event['multiplicity']} eigenvalues cross, degree {degree} "
                f"(purity {purity:.3f}, rank {rank})")
     return {**event, "kind": "bifurcation", "m": degree, "purity": purity, "rank": rank, "split": _split(a, b, m),

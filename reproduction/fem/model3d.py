@@ -13,9 +13,19 @@ Energy: the axisymmetric model's (`constitutive`), with the full F = I + Grad u 
     Pi = int_{B_0} W*(F, E_L) dX  -  P V_cav(u),   V_cav = -(1/3) int_{R=R_i} x . J F^-T N dS,
 
 E_L = -(V̄ X/R + Grad phi_inh) in the DE layer.  With `pressure=True` the volume term K/2 (log J)^2 becomes
-p log J - p^2/(2K), which has the same stationary points (p = K log J) but imposes the constraint weakly.  The
-quasi-incompressible K/mu = 10^3 needs it with P2 tetrahedra a layer thick: the pure-displacement form locks
-(`benchmarks/bench_fem3d.py`, table `mixed`, compares the degree-5 eigenvalues of the two forms); the axisymmetric model, with four triangles through the wall, does not.
+K_pw/2 (log J)^2 + p log J - p^2/(2 (K - K_pw)), which has the same stationary points (p = (K - K_pw) log J, the
+sum K/2 (log J)^2) but imposes all but K_pw of the constraint weakly.  The quasi-incompressible K/mu = 10^3 needs
+it with P2 tetrahedra a layer thick: the pure-displacement form locks (`benchmarks/bench_fem3d.py`, table
+`mixed`, compares the degree-5 eigenvalues of the two forms; on the t^e = 0.9 bilayer it passes P̄ = -0.93 with no
+crossing, the threshold being -0.79); the axisymmetric model, with four triangles through the wall, does not.
+The pointwise share K_pw = POINTWISE_KAPPA mu (10 mu) is there because the continuous P1 pressure alone controls
+only the P1 projection of log J: a volume change at the scale of the cells is free, and under a hydrostatic
+pre-stress of order mu (p ~ P̄ at the inner face of the t^e = 0.9 bilayer near P̄ = -0.5) its geometric stiffness
+p d^2(log J) makes it unstable.  Without K_pw the coarse bilayer has five spurious negative eigenvalues at
+P̄ = -0.54 (down to -6.9), modes of the inner face of the DE layer a hundred times larger there than on the outer
+surface, which neither the impedance method nor the axisymmetric model has; with K_pw = 10 mu none, and the
+lowest eigenvalues keep the mixed form's values (degree 2: 6.505 against 6.50; the pure-displacement form 6.73,
+its degree 3 24% stiffer) (docs/fem3d.md).
 Residual and tangent are UFL derivatives of Pi: the tangent is symmetric.
 
 Rigid motions.  W*, V_cav and the electric term are invariant under x -> Q x + c, so the three translations e_k
@@ -50,19 +60,30 @@ CELL_QUADRATURE = 4  # as the axisymmetric model
 FACET_QUADRATURE = 6
 
 
+#: the share K_pointwise/mu of the bulk modulus that the mixed form imposes at every point (the module docstring)
+POINTWISE_KAPPA = 10.0
+
+
 @dataclass(frozen=True)
 class Model3DOptions:
-    """K/mu, the mesh (a name of mesh3d.DENSITIES_3D or a Density3D), whether a potential exists, and whether
-    the volume penalty is mixed (a P1 pressure field)."""
+    """K/mu, the mesh (a name of mesh3d.DENSITIES_3D or a Density3D), whether a potential exists, whether the
+    volume penalty is mixed (a P1 pressure field), and the share of K/mu imposed at every point in the mixed
+    form (default POINTWISE_KAPPA, at most half of K/mu)."""
 
     kappa: float = 1e3
     mesh: object = "coarse"
     electric: bool = True
     pressure: bool = True
+    kappa_pointwise: float | None = None
 
     def __post_init__(self):
         if not (isinstance(self.kappa, (int, float)) and self.kappa > 0 and math.isfinite(self.kappa)):
             raise InputError(f"K/mu = {self.kappa} must be positive and finite")
+        if self.kappa_pointwise is None:
+            object.__setattr__(self, "kappa_pointwise", min(POINTWISE_KAPPA, self.kappa / 2) if self.pressure else 0.0)
+        if not 0 <= self.kappa_pointwise < self.kappa:
+            raise InputError(f"K_pointwise/mu = {self.kappa_pointwise}: the share of K/mu = {self.kappa} imposed at "
+                             "every point must lie in [0, K/mu)")
         density3d(self.mesh)
 
 
@@ -108,13 +129,14 @@ class ShellModel(LoadedModel):
         ds = ufl.Measure("ds", domain=msh, subdomain_data=self.facet_tags,
                          metadata={"quadrature_degree": FACET_QUADRATURE})
         self.dx, self.ds = dx, ds
-        g, mat, kappa = geometry, material, options.kappa
+        g, mat, kappa, kp = geometry, material, options.kappa, options.kappa_pointwise
         energy = 0
         if g.has_de_layer:
             E_L = constitutive.radial_field(X, self.V) - ufl.grad(phi_inh) if self.has_potential else None
-            energy += constitutive.layer_energy(F, 1.0, mat.Gd, kappa, E_L, pressure[DE]) * dx(DE)
+            energy += constitutive.layer_energy(F, 1.0, mat.Gd, kappa, E_L, pressure[DE], kp) * dx(DE)
         if g.has_elastic_layer:
-            energy += constitutive.layer_energy(F, mat.mu_ratio, mat.Ge, kappa, p=pressure[ELASTIC]) * dx(ELASTIC)
+            energy += constitutive.layer_energy(F, mat.mu_ratio, mat.Ge, kappa, p=pressure[ELASTIC],
+                                                kappa_pointwise=kp) * dx(ELASTIC)
         N = ufl.FacetNormal(msh)
         cavity = constitutive.cavity_volume_density(F, X + u, N) * ds(INNER)
         self.cavity_volume_form = cavity
@@ -236,10 +258,11 @@ class ShellModel(LoadedModel):
         return lo, hi
 
     def surface_stretches(self, tag: int = INNER) -> tuple[float, float]:
-        """(min, max) of |x|/|X| over the nodes of the INNER or OUTER surface (they lie on its sphere)."""
+        """(min, max) of |x - c|/|X| over the nodes of the INNER or OUTER surface (they lie on its sphere), c the
+        mean translation: the pins let the balloon shrink towards one of them, which is no stretch."""
         nodes = self.owned_surface_nodes(tag)
         X = self.node_X[nodes]
-        x = X + self.displacement()[nodes]
+        x = X + self.displacement()[nodes] - self.mean_translation()
         return self._min_max(np.linalg.norm(x, axis=1) / np.linalg.norm(X, axis=1))
 
     def inner_stretches(self) -> tuple[float, float]:
@@ -269,9 +292,12 @@ class ShellModel(LoadedModel):
     def remove_translation(self) -> None:
         """Shift u by the constant that makes its mean over the wall zero (int u dX = 0: the paper's last
         condition of eq. nonlin_sist in every direction), so that spherical harmonics of u_R refer to the centre."""
-        mean = np.array([self.scalar_form(f) for f in self.forms["u"]]) / self.wall_volume
-        self.w.x.array[self.node_dofs] -= mean
+        self.w.x.array[self.node_dofs] -= self.mean_translation()
         self.w.x.scatter_forward()
+
+    def mean_translation(self) -> np.ndarray:
+        """The mean of u over the wall (the translation part of the state)."""
+        return np.array([self.scalar_form(f) for f in self.forms["u"]]) / self.wall_volume
 
     def scalar_form(self, form) -> float:
         return self.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)

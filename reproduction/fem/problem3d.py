@@ -122,11 +122,7 @@ class ShellProblem(BalloonProblem):
         translation removed (it is not a change of shape)."""
         model = self.model
         nodes = model.owned_surface_nodes(OUTER)
-        u = model.displacement()[nodes] - self._mean_translation()
+        u = model.displacement()[nodes] - model.mean_translation()
         size = np.linalg.norm(u, axis=1)
         lo, hi = model._min_max(size)
         return (hi - lo) / model.geometry.R_o
-
-    def _mean_translation(self) -> np.ndarray:
-        model = self.model
-        return np.array([model.scalar_form(f) for f in model.forms["u"]]) / model.wall_volume
