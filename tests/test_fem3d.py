@@ -229,7 +229,7 @@ def test_iterative_solver_agrees_with_the_direct_one(small_bilayer):
     iterative = ShellProblem(model, "P", solver="iterative")
     solved = iterative.jacobian(x, p)([rhs])[0]
     its = iterative.newton.ksp.getIterationNumber()
-    assert 0 < its < 400
+    assert 0 < its < linear3d.ITERATIVE_MAX_IT  # measured 494 (269 before K_pw)
     error = math.sqrt(model.comm.allreduce(float(np.dot(solved - direct, solved - direct))))
     size = math.sqrt(model.comm.allreduce(float(np.dot(direct, direct))))
     assert error < 1e3 * linear3d.ITERATIVE_RTOL * size

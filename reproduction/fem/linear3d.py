@@ -29,6 +29,10 @@ LINEAR_RTOL = 1e-10  # of the Krylov solves inside Newton (quadratic convergence
 #: the iterative solver's: Newton's residuals fall to 1e-9 from about 1e-3, so a step to 1e-8 of it keeps the
 #: convergence quadratic to there (inexact Newton) at half the Krylov iterations of 1e-10
 ITERATIVE_RTOL = 1e-8
+#: the iterative solver's iteration limit: the small bilayer's tangent at P̄ = -0.3 takes 494 GMRES iterations
+#: (269 before the mixed form's pointwise share K_pw, model3d; more GAMG smoothing or a threshold of 0.02 give
+#: 333-375, not adopted on one case)
+ITERATIVE_MAX_IT = 1000
 
 
 def check(kind: str) -> None:
@@ -42,7 +46,7 @@ def configure(ksp, kind: str, model, prefix: str) -> None:
     ksp.setOptionsPrefix(prefix)
     ksp.setType("gmres")
     ksp.setTolerances(rtol=ITERATIVE_RTOL if kind == "iterative" else LINEAR_RTOL, atol=1e-14,
-                      max_it=400 if kind == "iterative" else 50)
+                      max_it=ITERATIVE_MAX_IT if kind == "iterative" else 50)
     ksp.setGMRESRestart(200 if kind == "iterative" else 50)
     pc = ksp.getPC()
     if kind == "direct":
