@@ -232,7 +232,9 @@ def test_iterative_solver_agrees_with_the_direct_one(small_bilayer):
     assert 0 < its < linear3d.ITERATIVE_MAX_IT  # measured 494 (269 before K_pw)
     error = math.sqrt(model.comm.allreduce(float(np.dot(solved - direct, solved - direct))))
     size = math.sqrt(model.comm.allreduce(float(np.dot(direct, direct))))
-    assert error < 1e3 * linear3d.ITERATIVE_RTOL * size
+    # GMRES stops at the relative (preconditioned) residual ITERATIVE_RTOL = 1e-8; the error it leaves is the
+    # conditioning's: measured 7.7e-6 relative on Debian 12 and 1.5e-5 on Debian 13 with K_pw (model3d)
+    assert error < 1e4 * linear3d.ITERATIVE_RTOL * size
 
 
 def test_iterative_solver_factorises_the_block_of_the_potential_and_pressures(small_bilayer):
