@@ -339,7 +339,7 @@ def test_crossing_converges_with_the_mesh(monolayer):
 @pytest.mark.slow
 def test_every_imperfect_monolayer_ends_in_one_axisymmetric_dimple():
     """Which branch (docs/fem3d.md): the DE monolayer's meshes moved by delta = 1e-4 along each isotropy type of
-    m = 5 and at random (three seeds), as the example scene asks it.  About 40 minutes on one rank."""
+    m = 5 and at random (three seeds), as the example scene asks it.  40-60 minutes on one rank."""
     scene = Scene.load(str(Path(__file__).resolve().parents[1] / "examples" / "which_branch_de_monolayer.toml"))
     parts = ("geometry", "material", "loading", "fem")
     assert scene.part(*parts) == scene3d(1.0).part(*parts)
