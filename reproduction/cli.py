@@ -394,7 +394,8 @@ def _which_branch_arguments(p):
     p.add_argument("--V", type=finite, default=0.0, help="fixed voltage V̄ (the pressure P̄ varies; default 0)")
     p.add_argument("--side", choices=("compression", "extension"), default="compression",
                    help="direction along the branch: lambda_i decreasing (compression) or increasing")
-    p.add_argument("--mesh", choices=MESHES, default="coarse", help="3D mesh level (default coarse)")
+    p.add_argument("--mesh", choices=MESHES, default=default(FemSettings, "mesh"),
+                   help=f"3D mesh level (default {default(FemSettings, 'mesh')})")
     p.add_argument("--K", type=finite, default=default(FemSettings, "K"), help="bulk modulus ratio K/mu")
     seeds = ",".join(str(k) for k in default(WhichBranchSettings, "seeds"))
     p.add_argument("--seeds", type=_seeds,

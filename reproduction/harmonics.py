@@ -23,6 +23,8 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Mapping
 
 import numpy as np
 from scipy.special import lpmv
@@ -232,10 +234,12 @@ def shape_invariants(coefficients: np.ndarray) -> tuple[float, float, float]:
     return m3 / m2**1.5, m4 / m2**2, m6 / m2**3
 
 
-def type_invariants(l: int) -> dict[str, tuple[float, float, float]]:
-    """{name: shape invariants} of the axial types of degree l.  For even l, v and -v are different shapes (the
-    third moment changes sign: Y_40 and -Y_40 are poles out and poles in), named name+ (third moment >= 0) and
-    name-; for odd l, -I maps v to -v and one name serves."""
+@functools.lru_cache(maxsize=None)
+def type_invariants(l: int) -> Mapping[str, tuple[float, float, float]]:
+    """{name: shape invariants} of the axial types of degree l (read-only, computed once per degree: 4.7 ms of the
+    5.7 ms of a `type_distances` call for l = 5 were spent recomputing them).  For even l, v and -v are different
+    shapes (the third moment changes sign: Y_40 and -Y_40 are poles out and poles in), named name+ (third moment
+    >= 0) and name-; for odd l, -I maps v to -v and one name serves."""
     out = {}
     for t in axial_types(l):
         moments = shape_invariants(t.vector)
@@ -245,7 +249,7 @@ def type_invariants(l: int) -> dict[str, tuple[float, float, float]]:
             flipped = (-moments[0], moments[1], moments[2])
             plus, minus = (moments, flipped) if moments[0] >= 0 else (flipped, moments)
             out[f"{t.name}+"], out[f"{t.name}-"] = plus, minus
-    return out
+    return MappingProxyType(out)
 
 
 def signed_vector(l: int, name: str) -> np.ndarray:

@@ -379,3 +379,20 @@ def check_which_branch_of_the_monolayer(out: dict) -> None:
     axi = out["axisymmetric"]
     assert axi["knockdown_3d"] == pytest.approx(axi["knockdown"], abs=0.005)
     assert np.allclose(axi["P_over_P_c_3d"], axi["P_over_P_c"], atol=0.02)
+
+
+def test_multiplicity_counts_the_zeros_within_the_window_not_the_sign_changes_of_the_bracket():
+    """Nine eigenvalues linear in the load with zeros spread over 2.9% (the coarse bilayer's), a tenth 6% past the
+    first: the multiplicity is 9 whether the bracket [a, b] holds 5 of the sign changes or all 9."""
+    from types import SimpleNamespace
+
+    zeros = -0.79625 * np.array([1, 1.0002, 1.002, 1.0025, 1.0115, 1.0144, 1.0206, 1.0218, 1.029, 1.061])
+
+    def sample(P):
+        values = np.sort(20.0 * (P - zeros))  # positive before each zero (P̄ < 0 decreasing), slope 20
+        return detect3d.Sample(np.zeros(1), P, 0.0, 0.0, SimpleNamespace(values=values, n_unstable=0))
+
+    a = sample(-0.79297)
+    for b_load in (-0.80666, -0.8200):  # 5 and 9 sign changes inside the bracket
+        b = sample(b_load)
+        assert detect3d._crossing_together(a, b) == 9
