@@ -31,6 +31,7 @@ import io
 import json
 import math
 import os
+import re
 import signal
 import sys
 import time
@@ -345,12 +346,26 @@ def fem(scene: Scene, store: Store | None = None, log=None, xdmf: str | None = N
 
 def which_branch(scene: Scene, store: Store | None = None, log=None) -> dict:
     """{side: answer} of which branch the 3D balloon takes at its first threshold on each side
-    (`fem.branches3d.which_branch`, the settings of `scene.which_branch`; the keys of the `which-branch` command)."""
+    (`fem.branches3d.which_branch`, the settings of `scene.which_branch`; the keys of the `which-branch` command).
+    Its threshold and each of its paths are kept as they finish (kind `which-branch-path`), so that a study
+    stopped part way resumes where it stopped."""
     from reproduction.fem import branches3d
 
     store = store or Store(None)
+
+    def answer(side: str) -> dict:
+        parts = fem_parts(scene, side)
+        settings = scene.which_branch
+
+        def memo(name: str, compute):
+            keyed = {**parts, "run": name} if name == "threshold" else \
+                {**parts, "imperfection": settings.imperfection, "A_end": settings.A_end, "run": name}
+            return store.memo("which-branch-path", keyed, compute, label_of(scene, side) + "-" + re.sub(r"\W", "", name))
+
+        return branches3d.which_branch(scene, side, log=log, memo=memo)
+
     return {side: store.memo("which-branch", {**fem_parts(scene, side), **scene.part("which_branch")},
-                             lambda s=side: branches3d.which_branch(scene, s, log=log), label_of(scene, side))
+                             lambda s=side: answer(s), label_of(scene, side))
             for side in scene.loading.sides}
 
 

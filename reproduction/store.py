@@ -43,7 +43,7 @@ FRONT_ENDS = {"cli.py", "claims.py", "report.py", "paper.py", "__main__.py", "pr
 #: finite elements keeps the impedance results), the axisymmetric finite-element kinds on those and
 #: reproduction/fem/ without the 3D model, the 3D kinds on everything.
 FEM_KINDS = {"fem", "branch", "mode", "crossing"}
-FEM3D_KINDS = {"fem3d", "which-branch"}
+FEM3D_KINDS = {"fem3d", "which-branch", "which-branch-path"}
 
 
 @lru_cache(maxsize=None)

@@ -65,6 +65,21 @@ def test_barrier_is_the_saddle_less_the_stable_state_at_equal_load():
         branches3d.barriers(rows[:7], levels)
 
 
+#: a scene asking which branch of the DE monolayer, to be ended by the lines of its [which_branch] part
+MONOLAYER_SCENE = """asks = ["which_branch"]
+[geometry]
+td = 0.9
+te = 1.0
+[loading]
+control = "P"
+V = 0.3
+side = "compression"
+[fem]
+model = "3d"
+[which_branch]
+"""
+
+
 def _path(P, A, pattern, distance):
     return {"limit": {"P": P, "A": A, "a": A, "index": 3}, "A": 0.081, "type": pattern, "type_distance": distance,
             "stability_end": {"n_unstable": 1, "lowest": [[-1.4, 5]]}, "rows": []}
@@ -80,7 +95,7 @@ def test_which_branch_is_an_ask_of_a_scene_kept_in_the_store(tmp_path, monkeypat
 
     calls = []
 
-    def fake(scene, side, log=None):
+    def fake(scene, side, log=None, memo=None):
         calls.append((side, scene.which_branch))
         return {"m": 5, "dofs": 100, "mesh": "coarse", "seconds": 1.0, "imperfection": scene.which_branch.imperfection,
                 "detection": {"P": -0.05, "m": 5, "multiplicity": 11},
@@ -89,21 +104,7 @@ def test_which_branch_is_an_ask_of_a_scene_kept_in_the_store(tmp_path, monkeypat
                 "verdict": {"lowest_limit_load": "O(2)^-", "taken": ["O(2)^-"], "most_taken": "O(2)^-"}}
 
     monkeypatch.setattr(branches3d, "which_branch", fake)
-    text = """asks = ["which_branch"]
-[geometry]
-td = 0.9
-te = 1.0
-[loading]
-control = "P"
-V = 0.3
-side = "compression"
-[fem]
-model = "3d"
-[which_branch]
-seeds = [4]
-imperfection = 2e-4
-"""
-    scene = Scene.from_toml(text)
+    scene = Scene.from_toml(MONOLAYER_SCENE + "seeds = [4]\nimperfection = 2e-4\n")
     first = pipeline.run(scene, Store(tmp_path / "store"), quiet=True)
     again = pipeline.run(scene, Store(tmp_path / "store"), quiet=True)
     assert first["which_branch"] == again["which_branch"] and first["which_branch"]["compression"]["imperfection"] == 2e-4
@@ -119,3 +120,49 @@ imperfection = 2e-4
     csv_text = (tmp_path / "run" / "which_branch-compression.csv").read_text()
     assert "limit_P_over_P_c" in csv_text and "seed 1" in csv_text
     assert "m = 5 (11 eigenvalues) at P̄_c = -0.05" in (tmp_path / "run" / "report.md").read_text()
+
+
+def test_a_which_branch_study_stopped_part_way_resumes_at_the_first_path_it_lacks(tmp_path, monkeypatch):
+    """The pipeline keeps the threshold and each path as it finishes: a study that stops in its second path
+    (here a path that fails) computes only that one when run again, and a study whose pieces are all kept (here
+    the first seed alone) runs no detection at all."""
+    from types import SimpleNamespace
+
+    from reproduction import pipeline
+    from reproduction.errors import ConvergenceError
+    from reproduction.fem import detect3d
+    from reproduction.scene import Scene
+    from reproduction.store import Store
+
+    detections, computed, failing = [], [], {"seed 2"}
+    first = {"P": -0.05, "V": 0.3, "lambda_i": 0.97, "m": 5, "multiplicity": 11, "rank": 11, "purity": 0.99,
+             "split": 0.004}
+
+    def run_detection(scene, side, log=None, comm=None, mesh=None):
+        detections.append(side)
+        return SimpleNamespace(out={"first": first, "mesh": "coarse", "dofs": 100}, problem="problem",
+                               brackets=[("sample", "next")])
+
+    def imperfect_path(problem, x_start, P_start, coefficients, side, amplitude, A_end, label="", quiet=True):
+        assert problem == "problem" and x_start[:2] == ("start", "sample")
+        assert x_start[2] == P_start == pytest.approx(branches3d.START_FRACTION * first["P"], rel=1e-14)
+        if label in failing:
+            raise ConvergenceError(f"{label}: stopped")
+        computed.append(label)
+        return {**_path(-0.046, 0.012, "O(2)^-", 0.03), "rows": [{"P": -0.04}]}
+
+    monkeypatch.setattr(detect3d, "run_detection", run_detection)
+    monkeypatch.setattr(branches3d, "fundamental_at", lambda problem, a, P: ("start", a, P))
+    monkeypatch.setattr(branches3d, "imperfect_path", imperfect_path)
+    scene = Scene.from_toml(MONOLAYER_SCENE + 'types = ["O(2)^-"]\nseeds = [1, 2]\naxisymmetric = false\n')
+    store = tmp_path / "store"
+    with pytest.raises(ConvergenceError, match="seed 2: stopped"):
+        pipeline.run(scene, Store(store), quiet=True)
+    assert detections == ["compression"] and computed == ["O(2)^-", "seed 1"]
+    failing.clear()
+    answer = pipeline.run(scene, Store(store), quiet=True)["which_branch"]["compression"]
+    assert detections == ["compression"] * 2 and computed == ["O(2)^-", "seed 1", "seed 2"]
+    assert answer["detection"] == first and len(answer["random"]) == 2 and answer["dofs"] == 100
+    pipeline.run(scene.replace(which_branch={"types": ["O(2)^-"], "seeds": [1], "axisymmetric": False}), Store(store),
+                 quiet=True)
+    assert len(detections) == 2 and len(computed) == 3

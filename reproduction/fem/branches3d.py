@@ -185,12 +185,16 @@ def _moved(model, move) -> None:
     model.set_state(state)
 
 
-def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD, mesh=None) -> dict:
+def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD, mesh=None, memo=None) -> dict:
     """The module docstring's computations for `scene` (3D model, pressure control) on `side`, with the settings
     of `scene.which_branch` (seeds, types, imperfection, A_end, axisymmetric): plain data with `detection` (the
     first crossing of the 3D detection), `typed` {type: path}, `random` [path per seed], `barriers` at common
     loads, `axisymmetric` (the axisymmetric model's imperfect path with the same imperfection against the 3D path
-    of the axisymmetric type) and `verdict`."""
+    of the axisymmetric type) and `verdict`.
+
+    `memo(name, compute)` returns the kept value of `compute()` for one piece of the study ("threshold", then each
+    path by its label), so that a study stopped part way resumes at the first path it lacks (the pipeline keeps
+    them in the results store); the detection runs only if some piece is missing."""
     from reproduction.fem import detect3d
 
     if scene.loading.control != "P":
@@ -200,12 +204,27 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
     rank0 = comm.rank == 0
     if log is None:
         log = (lambda msg: print(msg, file=sys.stderr, flush=True)) if rank0 else (lambda msg: None)
+    memo = memo or (lambda name, compute: compute())
     start_time = time.perf_counter()
     scene = scene.replace(fem=dataclasses.replace(scene.fem, max_bifurcations=1))
-    det = detect3d.run_detection(scene, side, log=log, comm=comm, mesh=mesh)
-    first, problem = det.out["first"], det.problem
-    if first is None:
-        raise ConvergenceError(f"no bifurcation to leave: {det.out.get('reason')}")
+    detected = {}
+
+    def detection():
+        if not detected:
+            det = detect3d.run_detection(scene, side, log=log, comm=comm, mesh=mesh)
+            if det.out["first"] is None:
+                raise ConvergenceError(f"no bifurcation to leave: {det.out.get('reason')}")
+            detected["det"] = det
+        return detected["det"]
+
+    def threshold():
+        det = detection()
+        first = det.out["first"]
+        return {"mesh": det.out["mesh"], "dofs": det.out["dofs"],
+                "first": {k: first[k] for k in ("P", "V", "lambda_i", "m", "multiplicity", "rank", "purity", "split")}}
+
+    found = memo("threshold", threshold)
+    first = found["first"]
     m = int(first["m"])
     types = settings.types
     unknown = sorted(set(types) - set(harmonics.type_invariants(m)))
@@ -213,17 +232,26 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
         raise InputError(f"types {unknown} are not axial types of the critical degree m = {m}: "
                          f"{', '.join(harmonics.type_invariants(m))}")
     P_start = START_FRACTION * first["P"]
-    x_start = fundamental_at(problem, det.brackets[0][0], P_start)
+
+    def start():
+        if "x" not in detected:
+            det = detection()
+            detected["x"] = fundamental_at(det.problem, det.brackets[0][0], P_start)
+        return detected["det"].problem, detected["x"]
+
     runs = [(name, math.sqrt(4 * math.pi) * harmonics.signed_vector(m, name))
             for name in harmonics.type_invariants(m) if not types or name in types]
     runs += [(f"seed {seed}", math.sqrt(4 * math.pi) * random_direction(m, seed)) for seed in settings.seeds]
     paths = {}
     for label, coefficients in runs:
-        log(f"{label}: imperfection of RMS {amplitude:g}, from P̄ = {P_start:.6g} "
-            f"({time.perf_counter() - start_time:.0f} s)")
-        path = imperfect_path(problem, x_start, P_start, coefficients, side, amplitude, A_end, label=label,
-                              quiet=not rank0)
-        paths[label] = path
+        def compute(label=label, coefficients=coefficients):
+            problem, x_start = start()
+            log(f"{label}: imperfection of RMS {amplitude:g}, from P̄ = {P_start:.6g} "
+                f"({time.perf_counter() - start_time:.0f} s)")
+            return imperfect_path(problem, x_start, P_start, coefficients, side, amplitude, A_end, label=label,
+                                  quiet=not rank0)
+
+        path = paths[label] = memo(label, compute)
         log(f"  {label}: limit P̄ = {path['limit']['P']:.6g} at A = {path['limit']['A']:.4g}; at A = {path['A']:.4g} "
             f"P̄ = {path['rows'][-1]['P']:.6g}, pattern {path['type']} ({path['type_distance']:.3g}), "
             f"{path['stability_end']['n_unstable']} unstable")
@@ -246,9 +274,8 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
     lowest = min(typed, key=lambda name: abs(typed[name]["limit"]["P"])) if typed else None
     taken = [p["type"] for p in random_paths]
     return {"geometry": scene.part("geometry")["geometry"], "material": scene.part("material")["material"],
-            "V": scene.loading.V, "side": side, "mesh": det.out["mesh"], "dofs": det.out["dofs"], "ranks": comm.size,
-            "m": m, "imperfection": amplitude, "A_end": A_end,
-            "detection": {k: first[k] for k in ("P", "V", "lambda_i", "m", "multiplicity", "rank", "purity", "split")},
+            "V": scene.loading.V, "side": side, "mesh": found["mesh"], "dofs": found["dofs"], "ranks": comm.size,
+            "m": m, "imperfection": amplitude, "A_end": A_end, "detection": first,
             "start": {"P": P_start}, "typed": typed, "random": random_paths, "barriers": out_barriers,
             "axisymmetric": compared,
             "verdict": {"lowest_limit_load": lowest, "taken": taken,
