@@ -376,7 +376,7 @@ def check_which_branch_of_the_monolayer(out: dict) -> None:
     assert out["verdict"]["most_taken"] == "O(2)^-" and set(out["verdict"]["taken"]) == {"O(2)^-"}
     # the axisymmetric model with the same imperfection: the same knock-down of its own threshold (measured
     # 0.9361 and 0.9369) and P̄/P̄_c at equal A within 0.011 (the coarse meshes' thresholds are 2.1% apart)
-    axi = out["axisymmetric"]
+    axi = out["axisymmetric"]["O(2)^-"]
     assert axi["knockdown_3d"] == pytest.approx(axi["knockdown"], abs=0.005)
     assert np.allclose(axi["P_over_P_c_3d"], axi["P_over_P_c"], atol=0.02)
 

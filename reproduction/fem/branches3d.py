@@ -189,8 +189,8 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
     """The module docstring's computations for `scene` (3D model, pressure control) on `side`, with the settings
     of `scene.which_branch` (seeds, types, imperfection, A_end, axisymmetric): plain data with `detection` (the
     first crossing of the 3D detection), `typed` {type: path}, `random` [path per seed], `barriers` at common
-    loads, `axisymmetric` (the axisymmetric model's imperfect path with the same imperfection against the 3D path
-    of the axisymmetric type) and `verdict`.
+    loads, `axisymmetric` {type: comparison} (the axisymmetric model's imperfect path with the same imperfection
+    against the 3D path of each axisymmetric type: O(2)^- for odd m, O(2)+ and O(2)- for even m) and `verdict`.
 
     `memo(name, compute)` returns the kept value of `compute()` for one piece of the study ("threshold", then each
     path by its label), so that a study stopped part way resumes at the first path it lacks (the pipeline keeps
@@ -267,10 +267,10 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
                 out_barriers["barrier"][label] = str(err)
     typed = {label: p for label, p in paths.items() if not label.startswith("seed")}
     random_paths = [p for label, p in paths.items() if label.startswith("seed")]
-    compared = {}
-    axisymmetric_type = "O(2)^-" if m % 2 else "O(2)+"
-    if settings.axisymmetric and axisymmetric_type in typed:
-        compared = axisymmetric_comparison(scene, side, typed[axisymmetric_type], m, amplitude, A_end, first["P"])
+    # the axisymmetric model's imperfection +-P_m: for odd m one shape (O(2)^-), for even m two (poles out, in)
+    signs = {"O(2)^-": "+"} if m % 2 else {"O(2)+": "+", "O(2)-": "-"}
+    compared = {name: axisymmetric_comparison(scene, side, typed[name], m, amplitude, A_end, first["P"], sign)
+                for name, sign in signs.items() if settings.axisymmetric and name in typed}
     lowest = min(typed, key=lambda name: abs(typed[name]["limit"]["P"])) if typed else None
     taken = [p["type"] for p in random_paths]
     return {"geometry": scene.part("geometry")["geometry"], "material": scene.part("material")["material"],
@@ -284,10 +284,10 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
 
 
 def axisymmetric_comparison(scene, side: str, path: dict, m: int, amplitude: float, A_end: float,
-                            P_c: float) -> dict:
-    """The axisymmetric model's imperfect path with the same imperfection, P_m(cos Theta) e_R of peak amplitude
-    amplitude sqrt(2m+1) (the RMS of P_m over the sphere is 1/sqrt(2m+1)), on its mesh of the same level, against
-    the 3D path of the axisymmetric type: the limit loads and P̄ at equal A past the limit point, also as fractions
+                            P_c: float, sign: str = "+") -> dict:
+    """The axisymmetric model's imperfect path with the same imperfection, `sign` P_m(cos Theta) e_R of peak
+    amplitude amplitude sqrt(2m+1) (the RMS of P_m over the sphere is 1/sqrt(2m+1)), on its mesh of the same level,
+    against the 3D path of the axisymmetric type of that shape: the limit loads and P̄ at equal A past the limit point, also as fractions
     of each model's own threshold (the axisymmetric one's from its detection, the 3D one's `P_c`), since the coarse
     meshes place the thresholds a few per cent apart."""
     import tempfile
@@ -297,7 +297,7 @@ def axisymmetric_comparison(scene, side: str, path: dict, m: int, amplitude: flo
     from reproduction.store import Store
 
     axi = scene.replace(asks=("postbuckling",), fem=dataclasses.replace(scene.fem, model="axisymmetric"),
-                        postbuckling={"shape": "legendre", "delta_A": amplitude * math.sqrt(2 * m + 1), "signs": "+",
+                        postbuckling={"shape": "legendre", "delta_A": amplitude * math.sqrt(2 * m + 1), "signs": sign,
                                       "A_max": A_end})
     with tempfile.TemporaryDirectory() as folder:
         store = Store(folder)
