@@ -5,7 +5,9 @@
 * one CSV per table (`# key = value` parameter lines, a header, rows): `fundamental.csv` (the loading curve),
   `limit_points.csv`, `stability-<side>.csv` (the first root of every mode), `fem-<side>.csv` (the points of the
   finite-element branch), `postbuckling-<side>.csv` (one row per branch; each branch's own CSV is in the store),
-  `which_branch-<side>.csv` (one row per imperfect 3D balloon: its limit point and the pattern it ends in);
+  `which_branch-<side>.csv` (one row per imperfect 3D balloon: its limit point and the pattern it ends in),
+  `which_branch_barriers-<side>.csv` (the barriers of their snaps at common loads) and
+  `which_branch_axisymmetric-<side>.csv` (the axisymmetric types against the axisymmetric model);
 * `report.md`: one section per ask with its numbers and its figure (`figures/<ask>.png`, drawn by
   `python -m figures.report DIR` in its own process: this package does no plotting);
 * `store/`: the results store of the run (a rerun reads it back instead of recomputing).
@@ -61,6 +63,26 @@ def which_branch_rows(answer: dict) -> list[dict]:
             for name, p in paths]
 
 
+def which_branch_barrier_rows(answer: dict) -> list[dict]:
+    """One row per imperfect balloon: the barrier of its snap (saddle less stable state, mu^d R_o^3) at each of
+    the common loads of a `which_branch` answer, or why there is none (a path without a limit point)."""
+    found = answer.get("barriers") or {}
+    columns = [f"barrier at P̄ = {P:.6g}" for P in found.get("P", [])]
+    return [{"imperfection": name, **(dict(zip(columns, values)) if isinstance(values, list) else
+                                      {"no barrier": values})}
+            for name, values in found.get("barrier", {}).items()]
+
+
+def which_branch_axisymmetric_rows(answer: dict) -> list[dict]:
+    """One row per axisymmetric type of a `which_branch` answer: the knock-down of its limit load in 3D and in
+    the axisymmetric model with the same imperfection (each over its own threshold), and the largest difference
+    of P̄/P̄_c between them at equal A past the limit point."""
+    return [{"type": name, "knockdown_3d": c["knockdown_3d"], "knockdown_axisymmetric": c["knockdown"],
+             "largest_difference_at_equal_A": max(abs(a - b) for a, b in zip(c["P_over_P_c_3d"], c["P_over_P_c"])),
+             "A_from": c["A"][0], "A_to": c["A"][-1]}
+            for name, c in (answer.get("axisymmetric") or {}).items()]
+
+
 def _section(ask: str, answer: dict) -> str:
     lines = [f"## {ask}\n"]
     if ask == "fundamental":
@@ -111,6 +133,14 @@ def _section(ask: str, answer: dict) -> str:
                          f"imperfections end in {', '.join(verdict['taken']) or '(none followed)'}.\n")
             lines.append(_table(which_branch_rows(a), ["imperfection", "limit_P", "limit_P_over_P_c", "limit_A",
                                                        "end_pattern", "end_pattern_distance", "unstable_at_end"]))
+            barriers = which_branch_barrier_rows(a)
+            if barriers:
+                lines.append("Barriers of the snap at common loads (μ^d R_o^3):\n")
+                lines.append(_table(barriers, list(dict.fromkeys(k for r in barriers for k in r))))
+            compared = which_branch_axisymmetric_rows(a)
+            if compared:
+                lines.append("Against the axisymmetric model with the same imperfection:\n")
+                lines.append(_table(compared, list(compared[0])))
     if ask in FIGURES:
         lines.append(f"![{FIGURES[ask]}](figures/{ask}.png)\n")
     return "\n".join(lines)
@@ -132,6 +162,9 @@ def tables(answers: dict) -> dict[str, list[dict]]:
         out[f"postbuckling-{side}"] = [{k: v for k, v in b.items() if not isinstance(v, dict)} for b in a["branches"]]
     for side, a in answers.get("which_branch", {}).items():
         out[f"which_branch-{side}"] = which_branch_rows(a)
+        for stem, rows in (("barriers", which_branch_barrier_rows(a)), ("axisymmetric", which_branch_axisymmetric_rows(a))):
+            if rows:
+                out[f"which_branch_{stem}-{side}"] = rows
     return out
 
 

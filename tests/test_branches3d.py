@@ -101,6 +101,9 @@ def test_which_branch_is_an_ask_of_a_scene_kept_in_the_store(tmp_path, monkeypat
                 "detection": {"P": -0.05, "m": 5, "multiplicity": 11},
                 "typed": {"O(2)^-": _path(-0.045, 0.01, "O(2)^-", 1e-4)},
                 "random": [_path(-0.046, 0.012, "O(2)^-", 0.03)],
+                "barriers": {"P": [-0.04, -0.044], "barrier": {"O(2)^-": [1.5e-6, 2e-7], "seed 1": "no limit point"}},
+                "axisymmetric": {"O(2)^-": {"knockdown_3d": 0.9375, "knockdown": 0.9361, "A": [0.015, 0.05],
+                                            "P_over_P_c_3d": [0.93, 0.85], "P_over_P_c": [0.931, 0.8567]}},
                 "verdict": {"lowest_limit_load": "O(2)^-", "taken": ["O(2)^-"], "most_taken": "O(2)^-"}}
 
     monkeypatch.setattr(branches3d, "which_branch", fake)
@@ -120,6 +123,12 @@ def test_which_branch_is_an_ask_of_a_scene_kept_in_the_store(tmp_path, monkeypat
     csv_text = (tmp_path / "run" / "which_branch-compression.csv").read_text()
     assert "limit_P_over_P_c" in csv_text and "seed 1" in csv_text
     assert "m = 5 (11 eigenvalues) at P̄_c = -0.05" in (tmp_path / "run" / "report.md").read_text()
+    barriers = (tmp_path / "run" / "which_branch_barriers-compression.csv").read_text().splitlines()
+    assert barriers[-3:] == ["imperfection,barrier at P̄ = -0.04,barrier at P̄ = -0.044,no barrier",
+                             "O(2)^-,1.5e-06,2e-07,", "seed 1,,,no limit point"]
+    (compared,) = report.which_branch_axisymmetric_rows(first["which_branch"]["compression"])
+    assert compared["type"] == "O(2)^-" and compared["largest_difference_at_equal_A"] == pytest.approx(0.0067)
+    assert (tmp_path / "run" / "which_branch_axisymmetric-compression.csv").exists()
 
 
 def test_a_which_branch_study_stopped_part_way_resumes_at_the_first_path_it_lacks(tmp_path, monkeypatch):
