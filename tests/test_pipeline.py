@@ -108,3 +108,12 @@ def test_the_postbuckling_example_matches_the_command_and_the_claims_branch(tmp_
     assert command["P_c"] == pytest.approx(answers["postbuckling"]["compression"]["P_c"], rel=1e-12)
     runs = Context(Store(out / "store")).branches(paper.postbuckling_scene(1.0), "compression")
     assert analysis.departure(runs[paper.DELTA_A].result) == pytest.approx(branch["departure_P"], rel=1e-10)
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.stem)
+def test_every_example_scene_is_valid_and_listed_in_the_examples_readme(path):
+    """Each example file loads (its settings validated), writes back to the same scene, and examples/README.md
+    says what it computes."""
+    scene = Scene.load(str(path))
+    assert Scene.from_toml(scene.to_toml()) == scene
+    assert f"`{path.name}`" in (EXAMPLES / "README.md").read_text(encoding="utf-8")
