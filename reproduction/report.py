@@ -37,7 +37,9 @@ def _fmt(x) -> str:
     return str(x)
 
 
-def _table(rows: list[dict], columns: list[str]) -> str:
+def _table(rows: list[dict], columns: list[str] | None = None) -> str:
+    """A markdown table of `rows` in `columns` (None: every key of the rows, in order of appearance)."""
+    columns = columns or list(dict.fromkeys(k for r in rows for k in r))
     head = "| " + " | ".join(columns) + " |\n|" + "---|" * len(columns) + "\n"
     return head + "".join("| " + " | ".join(_fmt(r.get(c)) for c in columns) + " |\n" for r in rows)
 
@@ -127,7 +129,8 @@ def _section(ask: str, answer: dict) -> str:
     elif ask == "which_branch":
         for side, a in answer.items():
             d, verdict = a["detection"], a["verdict"]
-            lines.append(f"**{side}** ({a['dofs']} DOFs, mesh {a['mesh']}, {a['seconds']:.0f} s): the 3D crossing "
+            lines.append(f"**{side}** ({a['dofs']} DOFs, mesh {a['mesh']}; computed in {a['seconds']:.0f} s, of a "
+                         f"resumed study only what it lacked): the 3D crossing "
                          f"m = {d['m']} ({d['multiplicity']} eigenvalues) at P̄_c = {d['P']:.6g}; imperfection RMS "
                          f"{a['imperfection']:g}. Lowest limit load: {verdict['lowest_limit_load']}; the random "
                          f"imperfections end in {', '.join(verdict['taken']) or '(none followed)'}.\n")
@@ -136,11 +139,11 @@ def _section(ask: str, answer: dict) -> str:
             barriers = which_branch_barrier_rows(a)
             if barriers:
                 lines.append("Barriers of the snap at common loads (μ^d R_o^3):\n")
-                lines.append(_table(barriers, list(dict.fromkeys(k for r in barriers for k in r))))
+                lines.append(_table(barriers))
             compared = which_branch_axisymmetric_rows(a)
             if compared:
                 lines.append("Against the axisymmetric model with the same imperfection:\n")
-                lines.append(_table(compared, list(compared[0])))
+                lines.append(_table(compared))
     if ask in FIGURES:
         lines.append(f"![{FIGURES[ask]}](figures/{ask}.png)\n")
     return "\n".join(lines)
