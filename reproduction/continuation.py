@@ -542,6 +542,9 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
             if why:
                 result.rejected += 1
                 refused += 1
+                # a line per refusal: a run that makes no points for long says why
+                print(f"{label}  refused ds={ds:.3g} at {branch.parameter}={last.p:.6g}: {why}", file=progress.stream,
+                      flush=True)
                 ds /= 2
                 if ds < s.ds_min:
                     result.status = f"step too small: {why}"

@@ -352,21 +352,27 @@ def which_branch(scene: Scene, store: Store | None = None, log=None) -> dict:
     from reproduction.fem import branches3d
 
     store = store or Store(None)
+    settings = scene.which_branch
 
-    def answer(side: str) -> dict:
-        parts = fem_parts(scene, side)
-        settings = scene.which_branch
-
+    def answer(side: str, parts: dict) -> dict:
         def memo(name: str, compute):
             keyed = {**parts, "run": name} if name == "threshold" else \
                 {**parts, "imperfection": settings.imperfection, "A_end": settings.A_end, "run": name}
-            return store.memo("which-branch-path", keyed, compute, label_of(scene, side) + "-" + re.sub(r"\W", "", name))
+            return store.memo("which-branch-path", keyed, compute, label_of(scene, side) + "-" + file_label(name))
 
         return branches3d.which_branch(scene, side, log=log, memo=memo)
 
-    return {side: store.memo("which-branch", {**fem_parts(scene, side), **scene.part("which_branch")},
-                             lambda s=side: answer(s), label_of(scene, side))
-            for side in scene.loading.sides}
+    out = {}
+    for side in scene.loading.sides:
+        parts = fem_parts(scene, side)
+        out[side] = store.memo("which-branch", {**parts, **scene.part("which_branch")},
+                               lambda: answer(side, parts), label_of(scene, side))
+    return out
+
+
+def file_label(name: str) -> str:
+    """A path's name as a readable file-name part, its signs spelt out ("O(2)+" -> "O2plus", "seed 1" -> "seed1")."""
+    return re.sub(r"\W", "", name.replace("+", "plus").replace("-", "minus"))
 
 
 def postbuckling(scene: Scene, store: Store | None = None, quiet: bool = False) -> dict:

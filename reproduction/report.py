@@ -132,7 +132,8 @@ def _section(ask: str, answer: dict) -> str:
             lines.append(f"**{side}** ({a['dofs']} DOFs, mesh {a['mesh']}; computed in {a['seconds']:.0f} s, of a "
                          f"resumed study only what it lacked): the 3D crossing "
                          f"m = {d['m']} ({d['multiplicity']} eigenvalues) at P̄_c = {d['P']:.6g}; imperfection RMS "
-                         f"{a['imperfection']:g}. Lowest limit load: {verdict['lowest_limit_load']}; the random "
+                         f"{a['imperfection']:g}. Lowest limit load: {verdict['lowest_limit_load']}; turning below P̄_c (they "
+                         f"snap): {', '.join(verdict.get('limit_below_threshold', [])) or '(none)'}; the random "
                          f"imperfections end in {', '.join(verdict['taken']) or '(none followed)'}.\n")
             lines.append(_table(which_branch_rows(a), ["imperfection", "limit_P", "limit_P_over_P_c", "limit_A",
                                                        "end_pattern", "end_pattern_distance", "unstable_at_end"]))

@@ -168,6 +168,8 @@ def test_a_which_branch_study_stopped_part_way_resumes_at_the_first_path_it_lack
     with pytest.raises(ConvergenceError, match="seed 2: stopped"):
         pipeline.run(scene, Store(store), quiet=True)
     assert detections == ["compression"] and computed == ["O(2)^-", "seed 1"]
+    kept = " ".join(f.name for f in store.rglob("*"))
+    assert "O2minus" in kept and "seed1" in kept  # the file names spell the path's sign out
     failing.clear()
     answer = pipeline.run(scene, Store(store), quiet=True)["which_branch"]["compression"]
     assert detections == ["compression"] * 2 and computed == ["O(2)^-", "seed 1", "seed 2"]

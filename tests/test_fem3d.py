@@ -370,6 +370,7 @@ def check_which_branch_of_the_monolayer(out: dict) -> None:
         assert all(r["type"] == name for r in path["rows"][: path["limit"]["index"] + 1]), name
     # the axisymmetric type is the most imperfection-sensitive: lowest limit load, lowest barrier at every load
     assert out["verdict"]["lowest_limit_load"] == "O(2)^-"
+    assert out["verdict"]["limit_below_threshold"] == sorted(out["typed"], key=lambda t: abs(out["typed"][t]["limit"]["P"]))
     barrier = out["barriers"]["barrier"]
     for k, value in enumerate(barrier["O(2)^-"]):
         assert 0 < value < min(b[k] for name, b in barrier.items() if name != "O(2)^-")

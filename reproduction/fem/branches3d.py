@@ -207,15 +207,15 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
     memo = memo or (lambda name, compute: compute())
     start_time = time.perf_counter()
     scene = scene.replace(fem=dataclasses.replace(scene.fem, max_bifurcations=1))
-    detected = {}
+    computed = {}  # the detection, then the perfect state at the start: made once, and only if a piece needs them
 
     def detection():
-        if not detected:
+        if "det" not in computed:
             det = detect3d.run_detection(scene, side, log=log, comm=comm, mesh=mesh)
             if det.out["first"] is None:
                 raise ConvergenceError(f"no bifurcation to leave: {det.out.get('reason')}")
-            detected["det"] = det
-        return detected["det"]
+            computed["det"] = det
+        return computed["det"]
 
     def threshold():
         det = detection()
@@ -234,10 +234,10 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
     P_start = START_FRACTION * first["P"]
 
     def start():
-        if "x" not in detected:
-            det = detection()
-            detected["x"] = fundamental_at(det.problem, det.brackets[0][0], P_start)
-        return detected["det"].problem, detected["x"]
+        det = detection()
+        if "x" not in computed:
+            computed["x"] = fundamental_at(det.problem, det.brackets[0][0], P_start)
+        return det.problem, computed["x"]
 
     runs = [(name, math.sqrt(4 * math.pi) * harmonics.signed_vector(m, name))
             for name in harmonics.type_invariants(m) if not types or name in types]
@@ -272,13 +272,16 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
     compared = {name: axisymmetric_comparison(scene, side, typed[name], m, amplitude, A_end, first["P"], sign)
                 for name, sign in signs.items() if settings.axisymmetric and name in typed}
     lowest = min(typed, key=lambda name: abs(typed[name]["limit"]["P"])) if typed else None
+    # past a transcritical threshold a path may turn above P̄_c: the balloons that snap are those that turn below it
+    snapping = sorted((name for name in typed if abs(typed[name]["limit"]["P"]) < abs(first["P"])),
+                      key=lambda name: abs(typed[name]["limit"]["P"]))
     taken = [p["type"] for p in random_paths]
     return {"geometry": scene.part("geometry")["geometry"], "material": scene.part("material")["material"],
             "V": scene.loading.V, "side": side, "mesh": found["mesh"], "dofs": found["dofs"], "ranks": comm.size,
             "m": m, "imperfection": amplitude, "A_end": A_end, "detection": first,
             "start": {"P": P_start}, "typed": typed, "random": random_paths, "barriers": out_barriers,
             "axisymmetric": compared,
-            "verdict": {"lowest_limit_load": lowest, "taken": taken,
+            "verdict": {"lowest_limit_load": lowest, "limit_below_threshold": snapping, "taken": taken,
                         "most_taken": max(set(taken), key=taken.count) if taken else None},
             "seconds": time.perf_counter() - start_time}
 
