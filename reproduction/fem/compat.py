@@ -16,8 +16,9 @@ import ufl
 VERSION = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
 NEW_API = VERSION >= (0, 7)
 
-# Form compilation: quadrature degrees are set per measure; these only tune the C compiler.
-_JIT = {"cffi_extra_compile_args": ["-O2"], "cffi_libraries": ["m"]}
+# Form compilation: quadrature degrees are set per measure; these only tune the C compiler.  A process that finds
+# another compiling the same form waits for it: up to 10 s by default, less than a 3D form takes.
+_JIT = {"cffi_extra_compile_args": ["-O2"], "cffi_libraries": ["m"], "timeout": 300}
 
 
 def vector_element(msh, degree: int):
