@@ -177,3 +177,26 @@ def test_a_which_branch_study_stopped_part_way_resumes_at_the_first_path_it_lack
     pipeline.run(scene.replace(which_branch={"types": ["O(2)^-"], "seeds": [1], "axisymmetric": False}), Store(store),
                  quiet=True)
     assert len(detections) == 2 and len(computed) == 3
+
+
+def test_past_a_transcritical_threshold_only_the_paths_that_turn_below_it_are_said_to_snap(monkeypatch):
+    """For even m the two signs of a type are two paths: one turns below P̄_c (a snap), the other passes the
+    threshold and turns above it. The verdict's lowest limit load is the first, and `limit_below_threshold`
+    lists only it."""
+    from types import SimpleNamespace
+
+    from reproduction.fem import detect3d
+    from reproduction.scene import Scene
+
+    first = {"P": -0.80, "V": 0.3, "lambda_i": 0.9, "m": 4, "multiplicity": 9, "rank": 9, "purity": 0.99,
+             "split": 0.029}
+    limits = {"O(2)+": -0.83, "O(2)-": -0.75}
+    monkeypatch.setattr(detect3d, "run_detection", lambda scene, side, log=None, comm=None, mesh=None: SimpleNamespace(
+        out={"first": first, "mesh": "coarse", "dofs": 100}, problem="problem", brackets=[("sample", "next")]))
+    monkeypatch.setattr(branches3d, "fundamental_at", lambda problem, a, P: "start")
+    monkeypatch.setattr(branches3d, "imperfect_path", lambda problem, x, P, c, side, amplitude, A_end, label="",
+                        quiet=True: {**_path(limits[label], 0.02, label, 0.01), "rows": [{"P": limits[label]}]})
+    scene = Scene.from_toml(MONOLAYER_SCENE.replace("te = 1.0", "te = 0.9") +
+                            'types = ["O(2)+", "O(2)-"]\nseeds = []\naxisymmetric = false\n')
+    verdict = branches3d.which_branch(scene, "compression", log=lambda msg: None)["verdict"]
+    assert verdict["lowest_limit_load"] == "O(2)-" and verdict["limit_below_threshold"] == ["O(2)-"]
