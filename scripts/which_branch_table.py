@@ -1,0 +1,101 @@
+"""The table of a which-branch study read from the paths its results store keeps, finished or not.
+
+    python scripts/which_branch_table.py STORE [--csv FILE]
+
+A study (`python -m reproduction run SCENE --out OUT`, asks = ["which_branch"]) keeps its threshold and each path
+in OUT/store/which-branch-path/ as they finish; `report.md` has the table only once every path is done. This
+prints the same measures for the paths kept so far (one markdown row each, the docs/fem3d.md tables): the limit
+load and its fraction of the 3D threshold, the largest distance of a typed path to its type up to the limit, the
+snap barriers at the common loads of the paths kept (`branches3d.barriers`; they move when a path with a lower
+limit is added), the pattern at the end and the lowest eigenvalues there.
+"""
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+from reproduction import harmonics
+from reproduction.errors import InputError
+from reproduction.fem import branches3d
+
+
+def kept_pieces(store: Path) -> tuple[dict, dict]:
+    """(threshold, {path name: path}) of the study whose pieces `store` keeps; typed paths first, then seeds."""
+    threshold, paths = None, {}
+    for file in sorted((store / "which-branch-path").glob("*.json")):
+        entry = json.loads(file.read_text())
+        name = entry["parts"]["run"]
+        if name == "threshold":
+            threshold = entry["value"]
+        else:
+            paths[name] = entry["value"]
+    if threshold is None:
+        raise SystemExit(f"{store}: no threshold kept (kind which-branch-path)")
+    m = threshold["first"]["m"]
+    order = list(harmonics.type_invariants(m))
+    key = (lambda n: (0, order.index(n)) if n in order else (1, int(n.split()[-1])))
+    return threshold, dict(sorted(paths.items(), key=lambda item: key(item[0])))
+
+
+def rows_of(threshold: dict, paths: dict) -> list[dict]:
+    P_c = threshold["first"]["P"]
+    P_start = branches3d.START_FRACTION * P_c
+    limits = [abs(p["limit"]["P"]) for p in paths.values() if 0 < p["limit"]["index"] < len(p["rows"]) - 1]
+    levels = ([P_start + f * (math.copysign(min(limits), P_start) - P_start) for f in branches3d.ENERGY_LEVELS]
+              if limits else [])
+    out = []
+    for name, path in paths.items():
+        rows, limit = path["rows"], path["limit"]
+        try:
+            barrier = branches3d.barriers(rows, levels) if levels else []
+        except InputError as err:
+            barrier = [str(err)] * len(levels)
+        typed = not name.startswith("seed")
+        label = name if typed else (f"random, {name} (nearest {path['imperfection']['type']}, "
+                                    f"{path['imperfection']['distance']:.2g})")
+        lowest = path["stability_end"]["lowest"]
+        out.append({
+            "imperfection": label,
+            "limit P̄ (P̄/P̄_c)": f"{limit['P']:.6f} ({limit['P'] / P_c:.4f})",
+            "A there": f"{limit['A']:.4f}",
+            "largest distance to its type up to the limit":
+                f"{max(r['distances'][name] for r in rows[: limit['index'] + 1]):.2g}"
+                if typed else "—",
+            **{f"barrier at P̄ = {level:.6f}": (f"{b:.4g}" if isinstance(b, float) else b)
+               for level, b in zip(levels, barrier)},
+            "pattern at the end (distance)": f"{path['type']} ({path['type_distance']:.2g})",
+            "A, P̄ at the end": f"{path['A']:.3f}, {rows[-1]['P']:.5f}",
+            "unstable at the end: lowest eigenvalues":
+                f"{path['stability_end']['n_unstable']}: " + ", ".join(f"{v:.3f}" for v, _ in lowest[:4]),
+            "points": len(rows), "status": path["status"]})
+    return out
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("store", type=Path)
+    parser.add_argument("--csv", type=Path)
+    args = parser.parse_args(argv)
+    threshold, paths = kept_pieces(args.store)
+    first = threshold["first"]
+    print(f"{threshold['dofs']} DOFs, mesh {threshold['mesh']}: m = {first['m']}, {first['multiplicity']} "
+          f"eigenvalues, P̄_c = {first['P']:.6f}, split {100 * first['split']:.2g}%; {len(paths)} paths kept\n")
+    rows = rows_of(threshold, paths)
+    if not rows:
+        return
+    columns = list(rows[0])
+    print("| " + " | ".join(columns) + " |")
+    print("|" + "---|" * len(columns))
+    for row in rows:
+        print("| " + " | ".join(str(row[c]) for c in columns) + " |")
+    if args.csv:
+        with open(args.csv, "w", newline="") as f:
+            writer = csv.DictWriter(f, columns)
+            writer.writeheader()
+            writer.writerows(rows)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
