@@ -156,8 +156,11 @@ def test_a_resumed_branch_writes_the_same_table(tmp_path):
 # --- interrupts -----------------------------------------------------------------------------------------------------
 def _figure_run(tmp_path, *names):
     env = dict(os.environ, REPRODUCTION_FIGURES_OUT=str(tmp_path), PYTHONPATH=str(ROOT), REPRODUCTION_STORE="")
+    # SIGINT at its default in the child, as in a terminal: a suite run as a background job (`make test &`) ignores
+    # it, the child would inherit that, and Python installs no KeyboardInterrupt for an ignored signal
     return subprocess.Popen([sys.executable, "-m", "figures", *names], cwd=ROOT, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def _descendants_alive(marker: str) -> list[int]:
