@@ -556,7 +556,14 @@ def _draw_report(out: Path, quiet: bool) -> None:
     without the figures package the report keeps its tables and says so."""
     import importlib.util
 
-    if importlib.util.find_spec("figures.report") is None:
+    try:  # the figures package is the repository's, importable from its root (not installed with reproduction)
+        found = importlib.util.find_spec("figures.report") is not None
+    except ModuleNotFoundError:
+        found = False
+    if not found:
+        if not quiet:
+            print("note: the report's figures were not drawn: the figures package is not importable here (run "
+                  "from the repository's root); the tables and CSVs are written", file=sys.stderr)
         return
     done = subprocess.run([sys.executable, "-m", "figures.report", str(out)], capture_output=True, text=True)
     if done.returncode != 0 and not quiet:

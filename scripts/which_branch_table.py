@@ -50,8 +50,8 @@ def rows_of(threshold: dict, paths: dict) -> list[dict]:
         rows, limit = path["rows"], path["limit"]
         try:
             barrier = branches3d.barriers(rows, levels) if levels else []
-        except InputError as err:
-            barrier = [str(err)] * len(levels)
+        except InputError:  # its saddle lies past these loads (a path that turns above them)
+            barrier = ["none at this load"] * len(levels)
         typed = not name.startswith("seed")
         label = name if typed else (f"random, {name} (nearest {path['imperfection']['type']}, "
                                     f"{path['imperfection']['distance']:.2g})")

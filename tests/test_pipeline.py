@@ -117,3 +117,19 @@ def test_every_example_scene_is_valid_and_listed_in_the_examples_readme(path):
     scene = Scene.load(str(path))
     assert Scene.from_toml(scene.to_toml()) == scene
     assert f"`{path.name}`" in (EXAMPLES / "README.md").read_text(encoding="utf-8")
+
+
+def test_run_outside_the_repository_writes_the_report_without_its_figures(tmp_path):
+    """`python -m reproduction run` from a folder where the repository's `figures` package is not importable (a
+    researcher's own folder) writes the results and the report's tables, and says why it drew no figures."""
+    import os
+    import subprocess
+    import sys
+
+    (tmp_path / "scene.toml").write_text('asks = ["fundamental"]\n[geometry]\ntd = 1.0\nte = 0.5\n[loading]\nV = 0\n')
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    done = subprocess.run([sys.executable, "-m", "reproduction", "run", "scene.toml", "--out", "out"], cwd=tmp_path,
+                          env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "out" / "report.md").exists() and (tmp_path / "out" / "fundamental.csv").exists()
+    assert "figures were not drawn" in done.stderr
