@@ -1,6 +1,6 @@
 """The table of a which-branch study read from the paths its results store keeps, finished or not.
 
-    python scripts/which_branch_table.py STORE [--csv FILE]
+    python scripts/which_branch_table.py STORE [--csv FILE]    (STORE: OUT/store, or a folder of its pieces)
 
 A study (`python -m reproduction run SCENE --out OUT`, asks = ["which_branch"]) keeps its threshold and each path
 in OUT/store/which-branch-path/ as they finish; `report.md` has the table only once every path is done. This
@@ -22,9 +22,11 @@ from reproduction.fem import branches3d
 
 
 def kept_pieces(store: Path) -> tuple[dict, dict]:
-    """(threshold, {path name: path}) of the study whose pieces `store` keeps; typed paths first, then seeds."""
+    """(threshold, {path name: path}) of the study whose pieces `store` keeps (a store folder, or a folder of its
+    which-branch-path files); typed paths first, then seeds."""
     threshold, paths = None, {}
-    for file in sorted((store / "which-branch-path").glob("*.json")):
+    folder = store / "which-branch-path" if (store / "which-branch-path").is_dir() else store
+    for file in sorted(folder.glob("*.json")):
         entry = json.loads(file.read_text())
         name = entry["parts"]["run"]
         if name == "threshold":
