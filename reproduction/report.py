@@ -37,7 +37,7 @@ def _fmt(x) -> str:
     return str(x)
 
 
-def _table(rows: list[dict], columns: list[str] | None = None) -> str:
+def markdown_table(rows: list[dict], columns: list[str] | None = None) -> str:
     """A markdown table of `rows` in `columns` (None: every key of the rows, in order of appearance)."""
     columns = columns or list(dict.fromkeys(k for r in rows for k in r))
     head = "| " + " | ".join(columns) + " |\n|" + "---|" * len(columns) + "\n"
@@ -90,13 +90,13 @@ def _section(ask: str, answer: dict) -> str:
     if ask == "fundamental":
         if "solutions" in answer:
             lines.append(f"Equilibria at P̄ = {answer['P']:g}, V̄ = {answer['V']:g}:\n")
-            lines.append(_table(answer["solutions"], ["lambda_i", "lambda_m", "lambda_o", "P", "V"]))
+            lines.append(markdown_table(answer["solutions"], ["lambda_i", "lambda_m", "lambda_o", "P", "V"]))
         else:
-            lines.append(_table([answer], ["lambda_i", "lambda_m", "lambda_o", "P", "V"]))
+            lines.append(markdown_table([answer], ["lambda_i", "lambda_m", "lambda_o", "P", "V"]))
         lines.append("Loading curve: `fundamental.csv`.\n")
     elif ask == "limit_points":
         if answer["limit_points"]:
-            lines.append(_table(answer["limit_points"], ["kind", "lambda_i", "P", "V"]))
+            lines.append(markdown_table(answer["limit_points"], ["kind", "lambda_i", "P", "V"]))
             if "snap" in answer:
                 s = answer["snap"]
                 lines.append(f"Snap-through from λ_i = {_fmt(s['from'])} to {_fmt(s['to'])} at the load "
@@ -110,7 +110,7 @@ def _section(ask: str, answer: dict) -> str:
                          + (f"first bifurcation m = {c['m']} at λ_i = {c['lambda_i']:.8g}, P̄ = {c['P']:.6g}, "
                             f"V̄ = {c['V']:.6g}." if c else a["reason"] + ".") + "\n")
             found = [p for p in a["modes"] if p["lambda_i"] is not None]
-            lines.append(_table(found, ["m", "lambda_i", "P", "V"]) if found else "No mode bifurcates.\n")
+            lines.append(markdown_table(found, ["m", "lambda_i", "P", "V"]) if found else "No mode bifurcates.\n")
     elif ask == "fem":
         for side, a in answer.items():
             first = a.get("first")
@@ -118,13 +118,13 @@ def _section(ask: str, answer: dict) -> str:
                          + (f"first bifurcation m = {first['m']} at λ_i = {first['lambda_i']:.6g}"
                             if first else a.get("reason", "no bifurcation")) + ".\n")
             if a["bifurcations"]:
-                lines.append(_table(a["bifurcations"], ["m", "lambda_i", "P", "V"]))
+                lines.append(markdown_table(a["bifurcations"], ["m", "lambda_i", "P", "V"]))
             if a["folds"]:
-                lines.append("Folds:\n\n" + _table(a["folds"], ["lambda_i", "P", "V"]))
+                lines.append("Folds:\n\n" + markdown_table(a["folds"], ["lambda_i", "P", "V"]))
     elif ask == "postbuckling":
         for side, a in answer.items():
             lines.append(f"**{side}**: impedance threshold m = {a['m']} at P̄_c = {a['P_c']:.6g}; {a['dofs']} DOFs.\n")
-            lines.append(_table(a["branches"], ["branch", "status", "points", "departure_P", "departure_offset",
+            lines.append(markdown_table(a["branches"], ["branch", "status", "points", "departure_P", "departure_offset",
                                                 "max_abs_A"]))
     elif ask == "which_branch":
         for side, a in answer.items():
@@ -135,16 +135,16 @@ def _section(ask: str, answer: dict) -> str:
                          f"{a['imperfection']:g}. Lowest limit load: {verdict['lowest_limit_load']}; turning below P̄_c (they "
                          f"snap): {', '.join(verdict.get('limit_below_threshold', [])) or '(none)'}; the random "
                          f"imperfections end in {', '.join(verdict['taken']) or '(none followed)'}.\n")
-            lines.append(_table(which_branch_rows(a), ["imperfection", "limit_P", "limit_P_over_P_c", "limit_A",
+            lines.append(markdown_table(which_branch_rows(a), ["imperfection", "limit_P", "limit_P_over_P_c", "limit_A",
                                                        "end_pattern", "end_pattern_distance", "unstable_at_end"]))
             barriers = which_branch_barrier_rows(a)
             if barriers:
                 lines.append("Barriers of the snap at common loads (μ^d R_o^3):\n")
-                lines.append(_table(barriers))
+                lines.append(markdown_table(barriers))
             compared = which_branch_axisymmetric_rows(a)
             if compared:
                 lines.append("Against the axisymmetric model with the same imperfection:\n")
-                lines.append(_table(compared))
+                lines.append(markdown_table(compared))
     if ask in FIGURES:
         lines.append(f"![{FIGURES[ask]}](figures/{ask}.png)\n")
     return "\n".join(lines)

@@ -10,15 +10,15 @@ snap barriers at the common loads of the paths kept (`branches3d.barriers`; they
 limit is added), the pattern at the end and the lowest eigenvalues there.
 """
 import argparse
-import csv
 import json
-import math
 import sys
 from pathlib import Path
 
 from reproduction import harmonics
 from reproduction.errors import InputError
 from reproduction.fem import branches3d
+from reproduction.files import write_csv
+from reproduction.report import markdown_table
 
 
 def kept_pieces(store: Path) -> tuple[dict, dict]:
@@ -43,10 +43,7 @@ def kept_pieces(store: Path) -> tuple[dict, dict]:
 
 def rows_of(threshold: dict, paths: dict) -> list[dict]:
     P_c = threshold["first"]["P"]
-    P_start = branches3d.START_FRACTION * P_c
-    limits = [abs(p["limit"]["P"]) for p in paths.values() if 0 < p["limit"]["index"] < len(p["rows"]) - 1]
-    levels = ([P_start + f * (math.copysign(min(limits), P_start) - P_start) for f in branches3d.ENERGY_LEVELS]
-              if limits else [])
+    levels = branches3d.common_loads(paths, branches3d.START_FRACTION * P_c)
     out = []
     for name, path in paths.items():
         rows, limit = path["rows"], path["limit"]
@@ -87,16 +84,9 @@ def main(argv=None) -> None:
     rows = rows_of(threshold, paths)
     if not rows:
         return
-    columns = list(rows[0])
-    print("| " + " | ".join(columns) + " |")
-    print("|" + "---|" * len(columns))
-    for row in rows:
-        print("| " + " | ".join(str(row[c]) for c in columns) + " |")
+    print(markdown_table(rows))
     if args.csv:
-        with open(args.csv, "w", newline="") as f:
-            writer = csv.DictWriter(f, columns)
-            writer.writeheader()
-            writer.writerows(rows)
+        write_csv(args.csv, rows, {"mesh": threshold["mesh"], "dofs": threshold["dofs"], **first})
 
 
 if __name__ == "__main__":

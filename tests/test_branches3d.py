@@ -51,14 +51,20 @@ def test_energy_at_equal_load_uses_dPi_dP_equal_minus_the_volume():
         branches3d.energy_at(P, Pi, V, np.array([-0.045]))
 
 
-def test_barrier_is_the_saddle_less_the_stable_state_at_equal_load():
-    """A path through a limit point at P = -0.046 with V = 1 + 2P before it and V = 1 + 2P - 5 (P + 0.046) after
-    it (continuous there, one equilibrium): Pi = -int V dP on each, so the barrier is 2.5 (P + 0.046)^2."""
+def rows_through_a_limit() -> list[dict]:
+    """A path through a limit point at P = -0.046 (its seventh row) with V = 1 + 2P before it and
+    V = 1 + 2P - 5 (P + 0.046) after it (continuous there, one equilibrium): Pi = -int V dP on each, so the barrier
+    is 2.5 (P + 0.046)^2."""
     P = np.r_[np.linspace(-0.040, -0.046, 7), np.linspace(-0.046, -0.036, 9)[1:]]
     after = np.arange(len(P)) > 6
     V = 1 + 2 * P - np.where(after, 5 * (P + 0.046), 0.0)
     Pi = -(P + P**2) + np.where(after, 2.5 * (P + 0.046) ** 2, 0.0)
-    rows = [{"P": p, "energy": e, "cavity_volume": v} for p, e, v in zip(P, Pi, V)]
+    return [{"P": p, "energy": e, "cavity_volume": v} for p, e, v in zip(P, Pi, V)]
+
+
+def test_barrier_is_the_saddle_less_the_stable_state_at_equal_load():
+    """The path of `rows_through_a_limit`: the barrier is 2.5 (P + 0.046)^2."""
+    rows = rows_through_a_limit()
     levels = np.array([-0.040, -0.042, -0.045])
     assert branches3d.barriers(rows, levels) == pytest.approx(2.5 * (levels + 0.046) ** 2, abs=1e-14)
     with pytest.raises(InputError, match="no limit point"):

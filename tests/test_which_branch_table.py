@@ -6,10 +6,10 @@ import importlib.util
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from reproduction.fem import branches3d
+from tests.test_branches3d import rows_through_a_limit
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "which_branch_table.py"
 
@@ -22,15 +22,10 @@ def _script():
 
 
 def _path(name: str, seed_type: str | None = None) -> dict:
-    """A path through a limit point at P = -0.046 whose barrier is 2.5 (P + 0.046)^2 (the volumes of
-    tests/test_branches3d.py::test_barrier_is_the_saddle_less_the_stable_state_at_equal_load)."""
-    P = np.r_[np.linspace(-0.040, -0.046, 7), np.linspace(-0.046, -0.036, 9)[1:]]
-    after = np.arange(len(P)) > 6
-    V = 1 + 2 * P - np.where(after, 5 * (P + 0.046), 0.0)
-    Pi = -(P + P**2) + np.where(after, 2.5 * (P + 0.046) ** 2, 0.0)
-    own = seed_type or name
-    rows = [{"P": p, "energy": e, "cavity_volume": v, "type": own, "type_distance": 0.01 * k,
-             "distances": {"O(2)^-": 0.01 * k, "D5^d": 3.0}} for k, (p, e, v) in enumerate(zip(P, Pi, V))]
+    """A kept path on the rows of `rows_through_a_limit` (limit at P = -0.046, barrier 2.5 (P + 0.046)^2), its
+    distance to O(2)^- growing by 0.01 a row."""
+    rows = [{**r, "type": seed_type or name, "type_distance": 0.01 * k, "distances": {"O(2)^-": 0.01 * k, "D5^d": 3.0}}
+            for k, r in enumerate(rows_through_a_limit())]
     return {"imperfection": {"type": seed_type or name, "distance": 0.5 if seed_type else 0.0}, "status": "stopped",
             "rows": rows, "limit": {"P": -0.046, "A": 0.015, "a": 0.015, "index": 6}, "type": "O(2)^-",
             "type_distance": 0.02, "A": 0.081, "stability_end": {"n_unstable": 1, "lowest": [[-1.4, 5], [0.1, 5]]}}

@@ -88,6 +88,15 @@ def energy_at(P: np.ndarray, energy: np.ndarray, volume: np.ndarray, levels: np.
     return CubicHermiteSpline(P[order], energy[order], -volume[order])(levels)
 
 
+def common_loads(paths: dict, P_start: float) -> list[float]:
+    """The loads at which the paths' barriers are compared: the fractions ENERGY_LEVELS of the way from the start
+    load to the lowest limit load among the paths whose limit point lies inside them ([] if none has one)."""
+    limits = [abs(p["limit"]["P"]) for p in paths.values() if 0 < p["limit"]["index"] < len(p["rows"]) - 1]
+    if not limits:
+        return []
+    return [P_start + f * (math.copysign(min(limits), P_start) - P_start) for f in ENERGY_LEVELS]
+
+
 def barriers(rows: list[dict], levels) -> list[float]:
     """Pi of the saddle less Pi of the stable state at each load of `levels`: a path's rows split at its limit
     point (the largest |P̄|), each piece interpolated by `energy_at`."""
@@ -255,10 +264,9 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
         log(f"  {label}: limit P̄ = {path['limit']['P']:.6g} at A = {path['limit']['A']:.4g}; at A = {path['A']:.4g} "
             f"P̄ = {path['rows'][-1]['P']:.6g}, pattern {path['type']} ({path['type_distance']:.3g}), "
             f"{path['stability_end']['n_unstable']} unstable")
-    limits = [abs(p["limit"]["P"]) for p in paths.values() if 0 < p["limit"]["index"] < len(p["rows"]) - 1]
+    levels = common_loads(paths, P_start)
     out_barriers = {}
-    if limits:
-        levels = [P_start + f * (math.copysign(min(limits), P_start) - P_start) for f in ENERGY_LEVELS]
+    if levels:
         out_barriers = {"P": levels, "barrier": {}}
         for label, path in paths.items():
             try:

@@ -17,7 +17,7 @@ VERSION = tuple(int(x) for x in dolfinx.__version__.split(".")[:2])
 NEW_API = VERSION >= (0, 7)
 
 # Form compilation: quadrature degrees are set per measure; these only tune the C compiler.  A process that finds
-# another compiling the same form waits for it: up to 10 s by default, less than a 3D form takes.
+# another compiling the same form waits for it, here up to 300 s (dolfinx's 10 s is shorter than a 3D form takes).
 _JIT = {"cffi_extra_compile_args": ["-O2"], "cffi_libraries": ["m"], "timeout": 300}
 
 
