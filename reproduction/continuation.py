@@ -31,7 +31,8 @@ a step with old factors lowers the residual by less than `contraction` (one that
 new point is factorised for its exact tangent; those factors serve the problem's stability count there and the
 next corrector (`bordered_newton`).
 
-Step control.  A failed corrector (no convergence in `max_iterations`, a growing residual, a non-finite value)
+Step control.  A failed corrector (no convergence in `max_iterations`, or, if set, `stall_factorisations` Newton
+steps in a row that lowered the residual by less than `contraction`, a growing residual, a non-finite value)
 halves ds and retries from the last accepted point.  A converged step is still refused, and ds halved, when
 (i) the tangent turned by more than `max_angle` between the last point and the new one (the curvature seen in
 one step), (ii) the corrector moved further than `max_corrector_ratio` ds from the prediction, or (iii) the
@@ -45,7 +46,10 @@ corner the last secant is a poor direction at any step size).  A zero crossing o
 addition bracketed by halving until the bracketing step is at most `locate_ds`, then flagged as an event
 ("fold" if tau_p changed sign, "bifurcation" otherwise); `branch_switching.locate_crossing` refines it.  After
 an accepted step ds follows the curvature it showed: scaled so that the tangent turns by `target_angle`, by at
-most `growth` either way, growing only after an easy corrector (at most `easy_iterations` factorisations) and,
+most `growth` either way, growing only after an easy corrector (at most `easy_iterations` factorisations) and, if
+`calm_points` is set, that many points in a row met without a failed corrector (else the step doubles back to the
+length whose corrector just failed, and fails there again; the other refusals say why, and the curvature sets the
+step), and,
 while a crossing is bracketed (until it is met or the eigenvalue nearest zero turns away), only up to
 `locate_ds`; up to `ds_max`.  When ds would fall below `ds_min` the run stops with status "step too small".  The
 run also stops after `max_steps` points, when p leaves [p_min, p_max] (the last point, outside, is kept), or
@@ -137,6 +141,10 @@ class Settings:
     rtol: float = 1e-12  # relative to the residual at the prediction
     stol: float = 1e-11  # or: a Newton step this small (arclength metric) with a residual below 1e3 atol
     max_iterations: int = 12  # Newton iterations (factorisations) of one corrector; with reuse, 3x as many in all
+    # None, or: a corrector gives up after this many Newton steps in a row (each from a fresh factorisation) that
+    # lowered the residual by less than `contraction` (outside Newton's basin; worth it where a factorisation is
+    # dear, as on the 3D shell, where such correctors ran to 13 factorisations before they failed)
+    stall_factorisations: int | None = None
     divergence: float = 1e3  # a residual this many times the prediction's is a failure
     # reuse of the factorisation: the corrector starts from the factors of the last point and refactorises only
     # where the residual falls by less than `contraction` per iteration (chord steps cost a solve, not a
@@ -148,6 +156,10 @@ class Settings:
     easy_iterations: int = 3  # a corrector with at most this many factorisations (the point's own with reuse
     # included) lets the step grow
     growth: float = 2.0
+    # after a failed corrector ds grows again only once this many points in a row had none (0: at once); the 3D
+    # paths use 3 (a step that doubles back to the length that failed fails there again, at tens of seconds per
+    # factorisation)
+    calm_points: int = 0
     target_angle: float = 0.15  # the next step aims at this turn of the tangent (the curvature of the last step)
     max_angle: float = 0.3  # radians between successive directions
     max_corrector_ratio: float = 0.5
@@ -168,8 +180,10 @@ class Settings:
                              f"{self.ds_max}")
         if not self.p_min < self.p_max:
             raise InputError(f"parameter range [{self.p_min}, {self.p_max}] is empty")
-        if self.max_steps < 1 or self.max_iterations < 1:
-            raise InputError("max_steps and max_iterations must be >= 1")
+        if min(self.max_steps, self.max_iterations, self.stall_factorisations or 1) < 1 or self.calm_points < 0:
+            raise InputError(f"max_steps = {self.max_steps}, max_iterations = {self.max_iterations} and "
+                             f"stall_factorisations = {self.stall_factorisations} must be >= 1, calm_points = "
+                             f"{self.calm_points} >= 0")
         if not 0 < self.contraction < 1 or not self.target_angle > 0:
             raise InputError(f"contraction = {self.contraction} must lie in (0, 1) and target_angle = "
                              f"{self.target_angle} be positive")
@@ -331,7 +345,10 @@ def bordered_newton(problem, x: np.ndarray, p: float, direction: tuple[np.ndarra
     factorisation (`factor`) serves the next corrector and the problem's stability count at the point (the
     inertia and eigenvalues of exactly the recorded state; `tangent=False`: a located point, neither wanted).
     `start`: where Newton starts (default the prediction), e.g. a nearby solution, from which the first
-    iteration is a tangent step onto the hyperplane.
+    iteration is a tangent step onto the hyperplane.  With `s.stall_factorisations` set the corrector gives up
+    after that many Newton steps in a row (each from a fresh factorisation) that lowered the residual by less than
+    `s.contraction`: the prediction lies outside Newton's basin, and a shorter step costs less than more
+    factorisations (on the 3D shell each is tens of seconds; such correctors ran to 13 before failing).
     """
     tx, tp = direction
     x_pred, p_pred = np.array(x, dtype=float, copy=True), float(p)
@@ -340,6 +357,7 @@ def bordered_newton(problem, x: np.ndarray, p: float, direction: tuple[np.ndarra
     r = problem.residual(x, p)
     r0 = norm = _residual_norm(problem, r)
     slope, step, fresh, refresh, stalled = None, math.inf, 0, factor is None, False
+    poor = 0  # Newton steps in a row, each from a fresh factorisation, that lowered the residual too little
     on_plane = start is None  # from elsewhere, the first iteration moves onto the hyperplane (N = 0 after it)
     limit = 3 * s.max_iterations if reuse else s.max_iterations
     for it in range(limit + 1):
@@ -370,6 +388,12 @@ def bordered_newton(problem, x: np.ndarray, p: float, direction: tuple[np.ndarra
             refresh = True  # the old factors made it worse: undo the step, refactorise
             continue
         refresh = reuse and norm_new > s.contraction * norm
+        if not chord and tangent and norm > 1e3 * s.atol:  # above the rounding floor, off a located point
+            poor = poor + 1 if norm_new > s.contraction * norm else 0
+            if s.stall_factorisations and poor >= s.stall_factorisations:
+                raise ConvergenceError(f"corrector stalled near p = {p:.8g}: {poor} Newton steps in a row each left "
+                                       f"more than {s.contraction} of the residual (now {norm_new:.3e}, "
+                                       f"{r0:.3e} at the prediction; {fresh} factorisations)")
         stalled = not tangent and norm_new > 0.5 * norm  # a located point: its tangent may be singular
         x, p, r, norm = x + dx, p + dp, r_new, norm_new
         step = arclength_norm(problem, s, dx, dp)
@@ -474,6 +498,7 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
     stream = io.StringIO() if quiet else None  # a quiet run's progress lines go nowhere
     hold = False  # no growth while a zero eigenvalue is being bracketed
     refused = 0  # consecutive refusals: after two, predict along the tangent (a poor secant at a corner)
+    failures = 0  # failed correctors since the last point
     if len(branch) == 0:
         corr = newton(problem, x0, p0, s)
         orient = initial_direction or (np.zeros_like(np.asarray(x0, dtype=float)), float(s.direction))
@@ -513,7 +538,7 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
             try:
                 corr = bordered_newton(problem, x_pred, p_pred, direction, s, factor=factor)
             except ConvergenceError as err:
-                why = f"corrector failed ({err})"
+                why, failures = f"corrector failed ({err})", failures + 1
             if corr is not None:
                 factor = corr.factor or factor
                 result.newton_iterations += corr.iterations
@@ -550,6 +575,10 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
                     result.status = f"step too small: {why}"
                     break
                 continue
+            # ds grows only once the last calm_points points came without a failed corrector (their counts are
+            # on the branch, so a resumed run steps as the uninterrupted one)
+            calm = s.calm_points == 0 or (failures == 0 and all(
+                not branch[-k].data.get("failures") for k in range(1, min(s.calm_points, len(branch) + 1))))
             refused = 0
             turned = corr.tangent[1] * tangent[1] < 0
             event = ""
@@ -561,11 +590,12 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings = Se
                 event = "sharp"  # accepted below unchecked_ds: a singular point of the path, flagged
             steps_done += 1
             data.update(step=steps_done, ds=ds, newton=corr.iterations, tangent_p=corr.tangent[1],
-                        angle=angle, event=event)
+                        angle=angle, event=event, failures=failures)
+            failures = 0
             tangent = corr.tangent
             # a bracket ends with the crossing, or where the eigenvalue nearest zero turns away from it
             hold = hold and not crossed and _approaching(_eigenvalues_of(last), eig)
-            ds = min(_next_step(ds, angle, corr, hold, s), _aim(events, last, data, data["ds"], s))
+            ds = min(_next_step(ds, angle, corr, hold, s, calm), _aim(events, last, data, data["ds"], s))
             point = branch.append(corr.p, corr.x, data, resume=(tangent[0], ds, hold))
             if data.get("event"):
                 result.events.append(point)
@@ -599,17 +629,18 @@ def _predict(problem, s: Settings, branch: Branch, x_last: np.ndarray, tangent, 
     return x_last + ds * tangent[0] + ds**2 * cx, last.p + ds * tangent[1] + ds**2 * cp, direction
 
 
-def _next_step(ds: float, angle: float, corr: _Correction, hold: bool, s: Settings) -> float:
+def _next_step(ds: float, angle: float, corr: _Correction, hold: bool, s: Settings, calm: bool) -> float:
     """The step after an accepted one, from the curvature it showed: ds scaled to turn the tangent by
     `target_angle` (angle/ds is the curvature), by at most `growth` either way, growing only after an easy
-    corrector (at most `easy_iterations` factorisations), up to ds_max, or to `locate_ds` while a zero eigenvalue
-    is bracketed (a crossing is then met by a step no longer than that, and an eigenvalue that turns back before
-    zero does not freeze the steps); kept after a sharp step (a singular point, where the curvature of one step
-    says nothing about the next)."""
+    corrector (at most `easy_iterations` factorisations) where the last points had no failed corrector (`calm`:
+    else the step doubles back to the length that just failed, and fails there again), up to ds_max, or to
+    `locate_ds` while a zero eigenvalue is bracketed (a crossing is then met by a step no longer than that, and
+    an eigenvalue that turns back before zero does not freeze the steps); kept after a sharp step (a singular
+    point, where the curvature of one step says nothing about the next)."""
     if angle > s.max_angle:
         return ds
     easy = (corr.fresh + 1 if s.reuse_factorisation else corr.iterations) <= s.easy_iterations
-    scale = min(min(s.target_angle, s.max_angle) / max(angle, 1e-12), s.growth if easy else 1.0)
+    scale = min(min(s.target_angle, s.max_angle) / max(angle, 1e-12), s.growth if easy and calm else 1.0)
     return min(max(scale, 1.0 / s.growth) * ds, max(ds, s.locate_ds) if hold else s.ds_max)
 
 

@@ -7,7 +7,8 @@ in OUT/store/which-branch-path/ as they finish; `report.md` has the table only o
 prints the same measures for the paths kept so far (one markdown row each, the docs/fem3d.md tables): the limit
 load and its fraction of the 3D threshold, the largest distance of a typed path to its type up to the limit, the
 snap barriers at the common loads of the paths kept (`branches3d.barriers`; they move when a path with a lower
-limit is added), the pattern at the end and the lowest eigenvalues there.
+limit is added), the pattern at the end (and the odd degrees' share of its departure from the sphere, which tells
+one dimple from two antipodal ones, where the path recorded it) and the lowest eigenvalues there.
 """
 import argparse
 import json
@@ -65,6 +66,9 @@ def rows_of(threshold: dict, paths: dict) -> list[dict]:
             **{f"barrier at P̄ = {level:.6f}": (f"{b:.4g}" if isinstance(b, float) else b)
                for level, b in zip(levels, barrier)},
             "pattern at the end (distance)": f"{path['type']} ({path['type_distance']:.2g})",
+            # kept by the paths computed since the rows carry each degree (2026-12-24): one dimple or two
+            "odd degrees at the end": (f"{branches3d.odd_share(rows[-1]):.2f}" if "rms_by_degree" in rows[-1]
+                                       else "not recorded"),
             "A, P̄ at the end": f"{path['A']:.3f}, {rows[-1]['P']:.5f}",
             "unstable at the end: lowest eigenvalues":
                 f"{path['stability_end']['n_unstable']}: " + ", ".join(f"{v:.3f}" for v, _ in lowest[:4]),

@@ -51,6 +51,25 @@ def test_energy_at_equal_load_uses_dPi_dP_equal_minus_the_volume():
         branches3d.energy_at(P, Pi, V, np.array([-0.045]))
 
 
+def test_odd_share_tells_one_dimple_from_two_antipodal_ones():
+    """A zonal dimple f(theta) = exp(-(1 - cos theta)/0.1) at one pole, and the same at both poles: the degree-4
+    pattern of both is axisymmetric, but only one dimple has odd degrees (a_l = int f Y_l0 dOmega)."""
+    from numpy.polynomial import legendre
+
+    mu, w = legendre.leggauss(200)  # mu = cos theta
+    lo, hi = branches3d.SHAPE_DEGREES
+
+    def rms_by_degree(f):
+        a = [2 * math.pi * np.sum(w * f * math.sqrt((2 * l + 1) / (4 * math.pi)) * legendre.Legendre.basis(l)(mu))
+             for l in range(lo, hi + 1)]
+        return list(np.abs(a) / math.sqrt(4 * math.pi))
+
+    one = np.exp(-(1 - mu) / 0.1)
+    share_one = branches3d.odd_share({"rms_by_degree": rms_by_degree(one)})
+    share_two = branches3d.odd_share({"rms_by_degree": rms_by_degree(one + one[::-1])})
+    assert 0.3 < share_one < 0.7 and share_two < 1e-12
+
+
 def rows_through_a_limit() -> list[dict]:
     """A path through a limit point at P = -0.046 (its seventh row) with V = 1 + 2P before it and
     V = 1 + 2P - 5 (P + 0.046) after it (continuous there, one equilibrium): Pi = -int V dP on each, so the barrier

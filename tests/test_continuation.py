@@ -16,7 +16,7 @@ import pytest
 
 from reproduction import branch_switching, continuation, radial
 from reproduction.branch import Branch
-from reproduction.errors import InputError
+from reproduction.errors import ConvergenceError, InputError
 from reproduction.scene import Geometry, Material
 
 RNG = np.random.default_rng(7)
@@ -273,6 +273,63 @@ def test_one_factorisation_per_corrector_iteration():
     assert min(iterations) > 0
     # each corrector iteration factorises once (its two solves share it) and nothing else does
     assert problem.factorisations == start + sum(iterations)
+
+
+class SlowNewton(Fold):
+    """The fold with its Jacobian three times too large: each Newton step goes a third of the way, the residual
+    falls by about 2/3 per step (slower than `contraction`), as outside Newton's basin."""
+
+    def J(self, x, p):
+        return 3 * super().J(x, p)
+
+
+def test_a_corrector_that_does_not_contract_gives_up_after_stall_factorisations():
+    s = continuation.Settings(ds=0.05, direction=1, stall_factorisations=3)
+    x, p = np.array([-1.0]), -1.0
+    direction = continuation.unit_vector(Fold(), s, np.array([0.5]), 1.0)  # the fold's tangent at p = -1
+    problem = SlowNewton()
+    with pytest.raises(ConvergenceError, match="stalled.*3 Newton steps in a row"):
+        continuation.bordered_newton(problem, x + 0.05 * direction[0], p + 0.05 * direction[1], direction, s)
+    assert problem.factorisations == 3
+    unset = SlowNewton()  # without the setting it runs to max_iterations
+    with pytest.raises(ConvergenceError, match="no convergence in 12 iterations"):
+        continuation.bordered_newton(unset, x + 0.05 * direction[0], p + 0.05 * direction[1], direction,
+                                     continuation.Settings(ds=0.05, direction=1))
+    assert unset.factorisations == 12
+    # with the true Jacobian the same prediction converges
+    corr = continuation.bordered_newton(Fold(), x + 0.05 * direction[0], p + 0.05 * direction[1], direction, s)
+    assert abs(corr.x[0] ** 2 + corr.p) < 1e-9
+
+
+class NarrowBasin(Fold):
+    """The fold whose Newton converges only close to the path (|F| < 2e-3; further out the Jacobian is three
+    times too large and the corrector stalls): long steps fail, short ones converge."""
+
+    def J(self, x, p):
+        return (3 if abs(x[0] ** 2 + p) > 2e-3 else 1) * super().J(x, p)
+
+
+def test_after_a_failed_corrector_the_step_grows_again_only_after_calm_points():
+    """Each point met after a failed corrector, and the next calm_points - 1, take no longer step than the one
+    before.  Without the rule (calm_points = 0) the step doubles back at once to the length that failed, and
+    fails again: more failures, more factorisations for the same path."""
+    def run(calm_points):
+        s = continuation.Settings(ds=0.05, ds_max=0.4, direction=1, p_min=-1.01, p_max=0.0, target_angle=1.0,
+                                  max_angle=1.5, calm_points=calm_points, stall_factorisations=3)
+        problem = NarrowBasin()
+        result = continuation.pseudo_arclength(problem, np.array([-1.0]), -1.0, s, quiet=True)
+        assert result.status == "left parameter range"
+        assert np.max(np.abs(result.branch.column("a") ** 2 + result.branch.column("p"))) < 1e-9
+        ds, failures = result.branch.column("ds"), result.branch.column("failures")
+        assert 0 < np.nansum(failures) < result.rejected  # the others bracket the fold's zero eigenvalue
+        held = [j for k in np.flatnonzero(failures > 0) for j in range(k, min(k + calm_points, len(ds) - 1))]
+        return np.nansum(failures), problem.factorisations, [j for j in held if ds[j + 1] > ds[j]]
+
+    calm, calm_cost, grown = run(3)
+    assert grown == []
+    eager, eager_cost, _ = run(0)
+    # measured: 7 failed correctors and 175 factorisations with the rule, 13 and 191 without
+    assert calm < eager and calm_cost < eager_cost
 
 
 # --- persistence -----------------------------------------------------------------------------------------

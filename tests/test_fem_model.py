@@ -268,3 +268,21 @@ def test_deformed_section_lists_the_vertices_and_the_layers():
     lam = radial.equilibria(-0.1, 0.3, BILAYER, MAT)[0]
     r_o = radial.state_at_stretch(lam, 0.3, BILAYER, MAT).current_radius(np.array([1.0]))[0]
     assert np.allclose(r[outer], r_o, atol=2e-3)
+
+
+def test_pole_gap_is_the_cavity_height_on_the_axis_and_signed_past_contact():
+    """The pole gap stops the poles-in branch before the poles touch (the model has no contact).  It is signed, so
+    that a step carrying the poles past each other still stops there: the unsigned height came back positive
+    (0.025 then 0.043 R_o, stepping over the stop at 0.02)."""
+    from reproduction.fem.continuation_problem import BalloonProblem
+
+    model = BalloonModel(BILAYER, MAT, ModelOptions(mesh=SMALL))
+    problem = BalloonProblem(model, "P", track=0)
+    assert problem._pole_gap() == pytest.approx(2 * BILAYER.R_i, rel=1e-12)  # the reference cavity's diameter
+    coords, _, d2 = model.surface_dofs(INNER)
+    on_axis = np.flatnonzero(np.isclose(coords[:, 0], 0.0, atol=1e-12))
+    north, south = on_axis[np.argmax(coords[on_axis, 1])], on_axis[np.argmin(coords[on_axis, 1])]
+    for height in (0.3, -0.1):  # each pole moved to +-height/2 on the axis
+        model.w.x.array[d2[north]] = height / 2 - coords[north, 1]
+        model.w.x.array[d2[south]] = -height / 2 - coords[south, 1]
+        assert problem._pole_gap() == pytest.approx(height, abs=1e-12)

@@ -48,5 +48,10 @@ def test_the_table_of_a_study_part_way_reads_each_kept_path(tmp_path, capsys):
     assert float(first["barrier at P̄ = -0.040000"]) == pytest.approx(2.5 * 0.006**2, rel=1e-3)
     assert float(first["barrier at P̄ = -0.044500"]) == pytest.approx(2.5 * 0.0015**2, rel=1e-3)
     assert rows[1]["largest distance to its type up to the limit"] == "—"
+    # the odd degrees' share at the end, where the rows carry each degree (here a_3 = a_4: one half)
+    assert rows[0]["odd degrees at the end"] == "not recorded"
+    paths = script.kept_pieces(tmp_path)[1]
+    paths["O(2)^-"]["rows"][-1]["rms_by_degree"] = [0.0, 0.01, 0.01] + [0.0] * 8
+    assert script.rows_of(threshold, paths)[0]["odd degrees at the end"] == "0.50"
     script.main([str(tmp_path), "--csv", str(tmp_path / "table.csv")])
     assert "2 paths kept" in capsys.readouterr().out and "seed 2" in (tmp_path / "table.csv").read_text()

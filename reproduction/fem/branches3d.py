@@ -120,12 +120,16 @@ def _departure(problem, x, p, m: int, offset: np.ndarray) -> np.ndarray:
 
 
 def _settings(side: str, max_steps: int) -> continuation.Settings:
+    # a corrector gives up after three poor Newton steps, and the step grows back only after three points without
+    # a failure: each factorisation of the 3D shell costs tens of seconds (docs/fem3d.md, "What the paths cost")
     return continuation.Settings(ds=1e-2, ds_min=1e-6, ds_max=2e-2, direction=-1 if side == "compression" else 1,
-                                 max_steps=max_steps, reuse_factorisation=True)
+                                 max_steps=max_steps, reuse_factorisation=True, stall_factorisations=3,
+                                 calm_points=3)
 
 
 def _path_rows(problem, result, m: int, offset: np.ndarray) -> list[dict]:
-    """The points of a continuation run as plain rows, each with its departure from a sphere and its pattern."""
+    """The points of a continuation run as plain rows, each with its departure from a sphere (its RMS `a`, and
+    `rms_by_degree` for the degrees of SHAPE_DEGREES) and the pattern of its degree-m part."""
     lo, hi = SHAPE_DEGREES
     rows = []
     for k, point in enumerate(result.branch):
@@ -137,8 +141,19 @@ def _path_rows(problem, result, m: int, offset: np.ndarray) -> list[dict]:
                      "energy": float(d["energy"]), "cavity_volume": float(d["cavity_volume"]), "A": float(d["A"]),
                      "a": float(math.sqrt(e[lo:hi + 1].sum() / (4 * math.pi))), "a_m": shape["rms"],
                      "type": shape["type"], "type_distance": shape["distance"], "distances": shape["distances"],
-                     "tangent_p": float(d["tangent_p"])})
+                     "tangent_p": float(d["tangent_p"]),
+                     "rms_by_degree": [float(math.sqrt(v / (4 * math.pi))) for v in e[lo:hi + 1]]})
     return rows
+
+
+def odd_share(row: dict) -> float:
+    """The share of a row's departure from the sphere held by odd degrees, sum over odd l of a_l^2 / sum of a_l^2
+    (degrees SHAPE_DEGREES): 0 for a shape symmetric under x -> -x (two antipodal dimples, O(2)- of even m),
+    of order one half for one dimple on one side, which the degree-m pattern alone does not tell apart."""
+    lo = SHAPE_DEGREES[0]
+    power = np.square(row["rms_by_degree"])
+    odd = (np.arange(lo, lo + len(power)) % 2 == 1)
+    return float(power[odd].sum() / power.sum())
 
 
 def _stability(problem, x, p) -> dict:
@@ -162,7 +177,8 @@ def imperfect_path(problem, x_start, P_start: float, coefficients: np.ndarray, s
     """The path of the shell whose mesh is moved radially by amplitude f, f = sum_k c_k Y_mk with the given
     coefficients (|c| = sqrt(4 pi): f of unit RMS), from the perfect fundamental state (x_start, P_start) through
     its limit point until A passes `A_end`; the mesh is restored afterwards.  Plain data: the rows, the limit point,
-    the pattern at the end and the stability there."""
+    the pattern at the end, the stability there and what the path cost (seconds, factorisations, refused steps
+    and, of those, failed correctors)."""
     from reproduction.fem import imperfections
 
     model = problem.model
@@ -170,8 +186,12 @@ def imperfect_path(problem, x_start, P_start: float, coefficients: np.ndarray, s
     nodes = model.msh.geometry.x.copy()
     try:
         _moved(model, lambda: imperfections.harmonic(model.msh, coefficients, amplitude))
+        factorised = problem.counts["factorisations"]
         result = continuation.pseudo_arclength(problem, x_start, P_start, _settings(side, max_steps), quiet=quiet,
                                                label=label or "imperfect path", stop=lambda point: point.data["A"] > A_end)
+        cost = {"seconds": result.seconds, "factorisations": problem.counts["factorisations"] - factorised,
+                "refused": result.rejected,
+                "failed_correctors": int(sum(point.data.get("failures") or 0 for point in result.branch))}
         rows = _path_rows(problem, result, m, amplitude * np.asarray(coefficients, dtype=float))
         stability = _stability(problem, result.branch.state(-1), result.branch[-1].p)
     finally:
@@ -181,7 +201,7 @@ def imperfect_path(problem, x_start, P_start: float, coefficients: np.ndarray, s
     return {"imperfection": pattern(coefficients), "amplitude": amplitude, "status": result.status, "rows": rows,
             "limit": {"P": rows[k]["P"], "A": rows[k]["A"], "a": rows[k]["a"], "index": k},
             "type": last["type"], "type_distance": last["type_distance"], "A": last["A"], "a": last["a"],
-            "stability_end": stability}
+            "stability_end": stability, "cost": cost}
 
 
 def _moved(model, move) -> None:

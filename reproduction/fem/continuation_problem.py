@@ -217,15 +217,16 @@ class BalloonProblem:
         return np.array(common), np.array([outer[t] - inner[t] for t in common])
 
     def _pole_gap(self) -> float:
-        """x_2(north inner pole) - x_2(south inner pole): the cavity's height on the axis (0 at self-contact)."""
+        """x_2(north inner pole) - x_2(south inner pole): the cavity's height on the axis, 0 at self-contact and
+        negative once the poles have passed each other (the model has no contact, and a step may carry the gap
+        across zero: signed, a stop at gap < pole_gap_min still sees it)."""
         model = self.model
         coords, d1, d2 = model.surface_dofs(INNER)
         a = model.w.x.array
         on_axis = np.isclose(coords[:, 0], 0.0, atol=1e-12)
-        top = coords[on_axis, 1] + a[d2[on_axis]]
-        north = model.comm.allreduce(top.max() if top.size else -np.inf, op=MPI.MAX)
-        south = model.comm.allreduce(top.min() if top.size else np.inf, op=MPI.MIN)
-        return float(north - south)
+        poles = [(float(X), float(X + u)) for X, u in zip(coords[on_axis, 1], a[d2[on_axis]])]
+        poles = [pole for part in model.comm.allgather(poles) for pole in part]  # (X_2, x_2) of each pole node
+        return max(poles)[1] - min(poles)[1]
 
     def _centred(self, x, measure):
         """measure() of state x shifted so that int rho u_2 dX = 0 (the centre of the section at the origin)."""
