@@ -24,7 +24,7 @@ import dolfinx.fem.petsc  # noqa: E402
 
 from reproduction import pipeline, radial  # noqa: E402
 from reproduction.errors import InputError  # noqa: E402
-from reproduction.fem import compat, detect3d  # noqa: E402
+from reproduction.fem import branches3d, compat, detect3d  # noqa: E402
 from reproduction.fem.mesh import DE, ELASTIC, INNER, INTERFACE, OUTER  # noqa: E402
 from reproduction.fem.mesh3d import Density3D, build_mesh3d, positively_oriented, prism_tetrahedra  # noqa: E402
 from reproduction.fem.model3d import Model3DOptions, ShellModel  # noqa: E402
@@ -366,6 +366,10 @@ def check_which_branch_of_the_monolayer(out: dict) -> None:
         # sphere (within +-0.08: zero on a perfect sphere), the rest stiff (0.89 and above)
         lowest = [v for v, _ in path["stability_end"]["lowest"]]
         assert lowest[0] < -0.5 and max(abs(lowest[1]), abs(lowest[2])) < 0.15 and lowest[3] > 0.5, name
+        # one dimple, not two antipodal ones: about half of the departure in odd degrees (measured 0.512 and
+        # 0.513 for O(2)^- and seed 1, from 0.993 in the degree-5 imperfection), and what the path cost
+        assert 0.4 < branches3d.odd_share(end) < 0.6, name
+        assert path["cost"]["factorisations"] >= len(rows) - 1 and path["cost"]["seconds"] > 0, name
     for name, path in out["typed"].items():  # each typed path keeps its type up to its limit point
         assert all(r["type"] == name for r in path["rows"][: path["limit"]["index"] + 1]), name
     # the axisymmetric type is the most imperfection-sensitive: lowest limit load, lowest barrier at every load
