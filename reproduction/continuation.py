@@ -49,9 +49,8 @@ an accepted step ds follows the curvature it showed: scaled so that the tangent 
 most `growth` either way, growing only after an easy corrector (at most `easy_iterations` factorisations) and, if
 `calm_points` is set, that many points in a row met without a failed corrector (else the step doubles back to the
 length whose corrector just failed, and fails there again; the other refusals say why, and the curvature sets the
-step), and,
-while a crossing is bracketed (until it is met or the eigenvalue nearest zero turns away), only up to
-`locate_ds`; up to `ds_max`.  When ds would fall below `ds_min` the run stops with status "step too small".  The
+step), and, while a crossing is bracketed (until it is met or the eigenvalue nearest zero turns away), only up
+to `locate_ds`; up to `ds_max`.  When ds would fall below `ds_min` the run stops with status "step too small".  The
 run also stops after `max_steps` points, when p leaves [p_min, p_max] (the last point, outside, is kept), or
 when `stop(point)` says so.  `safeguards=False` keeps only the halving on corrector failure (the bare
 algorithm, to show what the safeguards prevent).
@@ -78,7 +77,8 @@ just past the predicted zero of a test function moving towards zero (no shorter 
 crossings are bracketed closely.
 
 Resuming.  After every point the branch keeps what the next step needs beyond the last two states: the step
-length (after growth), whether a crossing was being bracketed, and the tangent of the last corrector.  A
+length (after growth), whether a crossing was being bracketed, and the tangent of the last corrector (and each
+point's count of failed correctors, `failures`, which `calm_points` reads).  A
 resumed run therefore takes the same steps as an uninterrupted one, and `replay` reads a saved branch as a
 run with other stopping rules would have produced it: the same points, cut at the first point where they stop.
 """
