@@ -332,6 +332,23 @@ def test_after_a_failed_corrector_the_step_grows_again_only_after_calm_points():
     assert calm < eager and calm_cost < eager_cost
 
 
+def test_a_run_resumed_after_a_failed_corrector_steps_as_the_uninterrupted_one(tmp_path):
+    """The failed-corrector counts that calm_points reads are saved with the branch."""
+    def settings(max_steps):
+        return continuation.Settings(ds=0.05, ds_max=0.4, direction=1, p_min=-1.01, p_max=0.0, target_angle=1.0,
+                                     max_angle=1.5, calm_points=3, stall_factorisations=3, max_steps=max_steps)
+
+    whole = continuation.pseudo_arclength(NarrowBasin(), np.array([-1.0]), -1.0, settings(200), quiet=True)
+    first_failure = int(np.flatnonzero(whole.branch.column("failures") > 0)[0])
+    path = tmp_path / "narrow"  # stopped one point after its first failed corrector, then resumed
+    continuation.pseudo_arclength(NarrowBasin(), np.array([-1.0]), -1.0, settings(first_failure + 1),
+                                  branch=Branch(path), quiet=True)
+    resumed = continuation.pseudo_arclength(NarrowBasin(), None, None, settings(200), branch=Branch.open(path),
+                                            quiet=True)
+    for column in ("p", "ds", "failures"):
+        assert np.array_equal(resumed.branch.column(column), whole.branch.column(column), equal_nan=True), column
+
+
 # --- persistence -----------------------------------------------------------------------------------------
 def test_branch_is_saved_as_it_grows_and_resumes(tmp_path):
     path = tmp_path / "fold"
