@@ -276,11 +276,14 @@ def test_one_factorisation_per_corrector_iteration():
 
 
 class SlowNewton(Fold):
-    """The fold with its Jacobian three times too large: each Newton step goes a third of the way, the residual
-    falls by about 2/3 per step (slower than `contraction`), as outside Newton's basin."""
+    """The fold with its Jacobian three times too large where |F| > basin (everywhere by default): there each
+    Newton step goes a third of the way and the residual falls by about 2/3 (slower than `contraction`), as
+    outside Newton's basin."""
+
+    basin = 0.0
 
     def J(self, x, p):
-        return 3 * super().J(x, p)
+        return (3 if abs(x[0] ** 2 + p) > self.basin else 1) * super().J(x, p)
 
 
 def test_a_corrector_that_does_not_contract_gives_up_after_stall_factorisations():
@@ -301,12 +304,16 @@ def test_a_corrector_that_does_not_contract_gives_up_after_stall_factorisations(
     assert abs(corr.x[0] ** 2 + corr.p) < 1e-9
 
 
-class NarrowBasin(Fold):
-    """The fold whose Newton converges only close to the path (|F| < 2e-3; further out the Jacobian is three
-    times too large and the corrector stalls): long steps fail, short ones converge."""
+class NarrowBasin(SlowNewton):
+    """Newton converges only close to the path (|F| < 2e-3): long steps fail, short ones converge."""
 
-    def J(self, x, p):
-        return (3 if abs(x[0] ** 2 + p) > 2e-3 else 1) * super().J(x, p)
+    basin = 2e-3
+
+
+def narrow_basin_settings(**changes) -> continuation.Settings:
+    return continuation.Settings(**{**dict(ds=0.05, ds_max=0.4, direction=1, p_min=-1.01, p_max=0.0,
+                                           target_angle=1.0, max_angle=1.5, calm_points=3,
+                                           stall_factorisations=3), **changes})
 
 
 def test_after_a_failed_corrector_the_step_grows_again_only_after_calm_points():
@@ -314,10 +321,9 @@ def test_after_a_failed_corrector_the_step_grows_again_only_after_calm_points():
     before.  Without the rule (calm_points = 0) the step doubles back at once to the length that failed, and
     fails again: more failures, more factorisations for the same path."""
     def run(calm_points):
-        s = continuation.Settings(ds=0.05, ds_max=0.4, direction=1, p_min=-1.01, p_max=0.0, target_angle=1.0,
-                                  max_angle=1.5, calm_points=calm_points, stall_factorisations=3)
         problem = NarrowBasin()
-        result = continuation.pseudo_arclength(problem, np.array([-1.0]), -1.0, s, quiet=True)
+        result = continuation.pseudo_arclength(problem, np.array([-1.0]), -1.0,
+                                               narrow_basin_settings(calm_points=calm_points), quiet=True)
         assert result.status == "left parameter range"
         assert np.max(np.abs(result.branch.column("a") ** 2 + result.branch.column("p"))) < 1e-9
         ds, failures = result.branch.column("ds"), result.branch.column("failures")
@@ -334,17 +340,13 @@ def test_after_a_failed_corrector_the_step_grows_again_only_after_calm_points():
 
 def test_a_run_resumed_after_a_failed_corrector_steps_as_the_uninterrupted_one(tmp_path):
     """The failed-corrector counts that calm_points reads are saved with the branch."""
-    def settings(max_steps):
-        return continuation.Settings(ds=0.05, ds_max=0.4, direction=1, p_min=-1.01, p_max=0.0, target_angle=1.0,
-                                     max_angle=1.5, calm_points=3, stall_factorisations=3, max_steps=max_steps)
-
-    whole = continuation.pseudo_arclength(NarrowBasin(), np.array([-1.0]), -1.0, settings(200), quiet=True)
+    whole = continuation.pseudo_arclength(NarrowBasin(), np.array([-1.0]), -1.0, narrow_basin_settings(), quiet=True)
     first_failure = int(np.flatnonzero(whole.branch.column("failures") > 0)[0])
     path = tmp_path / "narrow"  # stopped one point after its first failed corrector, then resumed
-    continuation.pseudo_arclength(NarrowBasin(), np.array([-1.0]), -1.0, settings(first_failure + 1),
-                                  branch=Branch(path), quiet=True)
-    resumed = continuation.pseudo_arclength(NarrowBasin(), None, None, settings(200), branch=Branch.open(path),
-                                            quiet=True)
+    continuation.pseudo_arclength(NarrowBasin(), np.array([-1.0]), -1.0,
+                                  narrow_basin_settings(max_steps=first_failure + 1), branch=Branch(path), quiet=True)
+    resumed = continuation.pseudo_arclength(NarrowBasin(), None, None, narrow_basin_settings(),
+                                            branch=Branch.open(path), quiet=True)
     for column in ("p", "ds", "failures"):
         assert np.array_equal(resumed.branch.column(column), whole.branch.column(column), equal_nan=True), column
 

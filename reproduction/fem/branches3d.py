@@ -135,14 +135,14 @@ def _path_rows(problem, result, m: int, offset: np.ndarray) -> list[dict]:
     for k, point in enumerate(result.branch):
         d = point.data
         c = _departure(problem, result.branch.state(k), point.p, m, offset)
-        e = harmonics.degree_energies(c)
+        rms = np.sqrt(harmonics.degree_energies(c)[lo:hi + 1] / (4 * math.pi))  # a_l of each degree l
         shape = pattern(c[m * m:(m + 1) ** 2])
         rows.append({"P": float(point.p), "V": float(d["V"]), "lambda_bar": float(d["lambda_bar"]),
                      "energy": float(d["energy"]), "cavity_volume": float(d["cavity_volume"]), "A": float(d["A"]),
-                     "a": float(math.sqrt(e[lo:hi + 1].sum() / (4 * math.pi))), "a_m": shape["rms"],
+                     "a": float(np.linalg.norm(rms)), "a_m": shape["rms"],
                      "type": shape["type"], "type_distance": shape["distance"], "distances": shape["distances"],
                      "tangent_p": float(d["tangent_p"]),
-                     "rms_by_degree": [float(math.sqrt(v / (4 * math.pi))) for v in e[lo:hi + 1]]})
+                     "rms_by_degree": rms.tolist()})
     return rows
 
 
