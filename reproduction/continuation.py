@@ -156,9 +156,9 @@ class Settings:
     easy_iterations: int = 3  # a corrector with at most this many factorisations (the point's own with reuse
     # included) lets the step grow
     growth: float = 2.0
-    # after a failed corrector ds grows again only once this many points in a row had none (0: at once); the 3D
-    # paths use 3 (a step that doubles back to the length that failed fails there again, at tens of seconds per
-    # factorisation)
+    # after a failed corrector ds grows again only once this many points in a row had none (0: at once): fewer
+    # failures where Newton's basin is narrow all along, but where correctors fail on a stretch of the path (near
+    # a branch point) the held steps creep into it without end, so the 3D paths do not use it
     calm_points: int = 0
     target_angle: float = 0.15  # the next step aims at this turn of the tangent (the curvature of the last step)
     max_angle: float = 0.3  # radians between successive directions

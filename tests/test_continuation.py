@@ -338,6 +338,34 @@ def test_after_a_failed_corrector_the_step_grows_again_only_after_calm_points():
     assert calm < eager and calm_cost < eager_cost
 
 
+class BranchWindow(Fold):
+    """The fold with its Jacobian three times too large on a stretch of the path, -0.7 < x < -0.55, as near a
+    branch point that an imperfect path passes: there every corrector stalls unless its prediction is very close."""
+
+    def J(self, x, p):
+        return (3 if -0.7 < x[0] < -0.55 else 1) * super().J(x, p)
+
+
+def test_held_steps_creep_into_a_stretch_where_correctors_fail_and_eager_ones_jump_it():
+    """What the 3D O(2)+ path did with calm_points = 3 (docs/fem3d.md): each failure halves the step, the held
+    step cannot grow back, and the points creep into the stretch at ever shorter steps.  Without the rule the
+    step doubles back after a success and the next prediction lands past the stretch."""
+    def run(calm_points):
+        problem = BranchWindow()
+        result = continuation.pseudo_arclength(problem, np.array([-1.0]), -1.0,
+                                               narrow_basin_settings(calm_points=calm_points, max_steps=200),
+                                               quiet=True)
+        inside = np.count_nonzero((result.branch.column("a") > -0.7) & (result.branch.column("a") < -0.55))
+        return result.status, inside, problem.factorisations
+
+    held, held_inside, held_cost = run(3)
+    eager, eager_inside, eager_cost = run(0)
+    # measured: 200 points and 2164 factorisations held, without reaching the fold; 24 points in all and 67
+    # factorisations eager, none of them inside the stretch
+    assert held == "max steps" and held_inside > 100
+    assert eager == "left parameter range" and eager_inside == 0 and eager_cost < held_cost / 10
+
+
 def test_a_run_resumed_after_a_failed_corrector_steps_as_the_uninterrupted_one(tmp_path):
     """The failed-corrector counts that calm_points reads are saved with the branch."""
     whole = continuation.pseudo_arclength(NarrowBasin(), np.array([-1.0]), -1.0, narrow_basin_settings(), quiet=True)

@@ -120,11 +120,11 @@ def _departure(problem, x, p, m: int, offset: np.ndarray) -> np.ndarray:
 
 
 def _settings(side: str, max_steps: int) -> continuation.Settings:
-    # a corrector gives up after three poor Newton steps, and the step grows back only after three points without
-    # a failure: each factorisation of the 3D shell costs tens of seconds (docs/fem3d.md, "What the paths cost")
+    # a corrector gives up after three poor Newton steps: each factorisation of the 3D shell costs tens of seconds.
+    # The step grows back at once after a failure (no calm_points): a typed path passes branch points where every
+    # corrector fails, and held short steps creep towards them without end (docs/fem3d.md, "What the paths cost")
     return continuation.Settings(ds=1e-2, ds_min=1e-6, ds_max=2e-2, direction=-1 if side == "compression" else 1,
-                                 max_steps=max_steps, reuse_factorisation=True, stall_factorisations=3,
-                                 calm_points=3)
+                                 max_steps=max_steps, reuse_factorisation=True, stall_factorisations=3)
 
 
 def _path_rows(problem, result, m: int, offset: np.ndarray) -> list[dict]:
