@@ -5,6 +5,7 @@ the DE monolayer t^e = 1 on the coarse 3D mesh (about 3 minutes on 2 shared core
 path on a small mesh; the bilayers and the mesh convergence are `slow` (benchmarks/bench_fem3d.py has them all).
 """
 
+import dataclasses
 import json
 import math
 import os
@@ -29,6 +30,7 @@ from reproduction.fem.mesh import DE, ELASTIC, INNER, INTERFACE, OUTER  # noqa: 
 from reproduction.fem.mesh3d import Density3D, build_mesh3d, positively_oriented, prism_tetrahedra  # noqa: E402
 from reproduction.fem.model3d import Model3DOptions, ShellModel  # noqa: E402
 from reproduction.scene import FemSettings, Geometry, Loading, Material, Scene  # noqa: E402
+from reproduction.store import Store, plain  # noqa: E402
 
 MAT = Material(mu_ratio=10.0)
 #: a small mesh for the checks that need no accuracy (the MPI comparison, the energy identities)
@@ -384,6 +386,103 @@ def check_which_branch_of_the_monolayer(out: dict) -> None:
     axi = out["axisymmetric"]["O(2)^-"]
     assert axi["knockdown_3d"] == pytest.approx(axi["knockdown"], abs=0.005)
     assert np.allclose(axi["P_over_P_c_3d"], axi["P_over_P_c"], atol=0.02)
+
+
+ROOT = Path(__file__).resolve().parents[1]
+KEPT_TE09 = ROOT / "docs" / "data" / "which_branch_bilayer_te09"
+
+
+class KeptPaths(Store):
+    """A store whose 3D paths (kind `which-branch-path`) are the kept files of a study, read whatever code made
+    them (their `code` field names it), so that their verdict is checked without the hours that made them; a path
+    not kept is an error here, not a computation.  Everything else is computed and kept as by `Store`."""
+
+    def get(self, kind, parts, label=""):
+        if kind != "which-branch-path":
+            return super().get(kind, parts, label)
+        # the file's name ends in a key of the parts and the code: the label finds it whatever the code
+        kept = [json.loads(f.read_text(encoding="utf-8")) for f in (self.root / kind).glob(f"{label}-*.json")]
+        kept = [item for item in kept if item["parts"] == plain(parts)]
+        assert len(kept) == 1, f"{label}: {len(kept)} kept files for these parts"
+        return True, kept[0]["value"]
+
+
+def bilayer_te09_scene(**which_branch) -> Scene:
+    scene = Scene.load(str(ROOT / "examples" / "which_branch_bilayer_te09.toml"))
+    parts = ("geometry", "material", "loading", "fem")
+    assert scene.part(*parts) == scene3d(0.9).part(*parts)
+    return scene.replace(which_branch=dataclasses.replace(scene.which_branch, **which_branch))
+
+
+def test_the_kept_bilayer_study_says_what_docs_fem3d_says(tmp_path):
+    """The t^e = 0.9 study (docs/fem3d.md, "The bilayers") from its kept paths (docs/data/which_branch_bilayer_te09,
+    about six hours of 3D continuation): the verdict, the barriers and the axisymmetric model's paths with the same
+    imperfection (about a minute) computed by this code, and every statement of the docs asserted on them."""
+    shutil.copytree(KEPT_TE09, tmp_path / "which-branch-path")
+    scene = bilayer_te09_scene()
+    (out,) = pipeline.which_branch(scene, KeptPaths(tmp_path), log=lambda msg: None).values()
+    assert len(out["random"]) == len(scene.which_branch.seeds) == 3
+    check_which_branch_of_the_bilayer_te09(out)
+
+
+@pytest.mark.slow
+def test_every_imperfect_bilayer_te09_snaps_into_the_poles_in_pattern():
+    """The t^e = 0.9 study computed again, as the example scene asks it (several hours on one rank: the kept
+    paths took 48-88 minutes each beside another study, the O(2)- path 24 minutes with the later stall rule); the
+    same statements as on the kept paths."""
+    (out,) = pipeline.which_branch(bilayer_te09_scene(), log=lambda msg: None).values()
+    check_which_branch_of_the_bilayer_te09(out)
+
+
+def check_which_branch_of_the_bilayer_te09(out: dict) -> None:
+    """What the bilayer t^e = 0.9 study found (measured values in the comments, 2026-12-24), asserted on an
+    answer.  The threshold is transcritical (m = 4): the two signs of a type are two shapes and two paths."""
+    P_c, typed = out["detection"]["P"], out["typed"]
+    assert out["m"] == 4 and out["detection"]["multiplicity"] == 9
+    assert sorted(typed) == ["O(2)+", "O(2)-", "O+", "O-"] and len(out["random"]) >= 2
+    for name, path in typed.items():  # each typed path keeps its type up to its limit point
+        assert all(r["type"] == name for r in path["rows"][: path["limit"]["index"] + 1]), name
+    # the positive types (poles out, six bulges) pass the threshold and turn above it (measured 1.0368 and 1.0057
+    # P̄_c), and past the turn no state is stable (13 and 7 unstable directions at the end)
+    for name in ("O(2)+", "O+"):
+        path = typed[name]
+        assert 1 < path["limit"]["P"] / P_c < 1.06, name
+        assert path["rows"][-1]["type"] == name and path["stability_end"]["n_unstable"] >= 5, name
+    # the negative types and every random imperfection snap below it (0.934-0.948 P̄_c) and then settle on the
+    # poles-in axisymmetric pattern O(2)- (distances 1e-4 to 0.14; O(2)- is 0.97 from the nearest other type, O(2)+)
+    snapping = [typed["O(2)-"], typed["O-"]] + out["random"]
+    for k, path in enumerate(snapping):
+        end = path["rows"][-1]
+        assert 0.92 < path["limit"]["P"] / P_c < 0.96, k
+        others = min(d for t, d in end["distances"].items() if t != "O(2)-")
+        assert end["type"] == "O(2)-" and end["type_distance"] < 0.25 * others, k
+        assert 1 <= path["stability_end"]["n_unstable"] <= 2, k
+    # O- and O(2)- have the lowest limits, 0.34% of P̄_c apart: within the 2.9% by which the coarse mesh splits the
+    # crossing, so their order is not asserted; the random ones snap later than O- (0.9379 to 0.9482 against 0.9338)
+    lowest = {"O(2)-", "O-"}
+    assert out["detection"]["split"] > 0.02
+    assert set(out["verdict"]["limit_below_threshold"]) == lowest and out["verdict"]["lowest_limit_load"] in lowest
+    assert abs(typed["O-"]["limit"]["P"] - typed["O(2)-"]["limit"]["P"]) < 0.01 * abs(P_c)
+    assert all(abs(p["limit"]["P"]) > min(abs(typed[t]["limit"]["P"]) for t in lowest) for p in out["random"])
+    # the barriers: at every common load O(2)-'s and O-'s are below every random imperfection's; they cross (3.59e-5
+    # against 4.11e-5 at 0.9 P̄_c, 6.84e-6 against 4.10e-6 near the limit).  Seed 3's saddle side turns again at
+    # P̄ = -0.7334, before the common loads: it has no barrier there, and says why
+    barrier = out["barriers"]["barrier"]
+    seeds = {t: b for t, b in barrier.items() if t.startswith("seed") and not isinstance(b, str)}
+    assert len(seeds) >= 2 and all("outside the path's monotone part" in b for b in barrier.values()
+                                   if isinstance(b, str))
+    for k in range(len(out["barriers"]["P"])):
+        assert 0 < min(barrier[t][k] for t in lowest) and max(barrier[t][k] for t in lowest) < min(
+            b[k] for b in seeds.values()), k
+    assert out["verdict"]["most_taken"] == "O(2)-" and set(out["verdict"]["taken"]) == {"O(2)-"}
+    # the axisymmetric model with the same imperfection, both signs of P_4: poles in, the knock-down of its own
+    # threshold 0.9364 against 0.9372 in 3D and P̄/P̄_c at equal A within 0.015; poles out, the turn at 1.0349 of
+    # its threshold against 1.0368, and within 0.030 past it (the axisymmetric path falls faster)
+    axi = out["axisymmetric"]
+    assert axi["O(2)-"]["knockdown_3d"] == pytest.approx(axi["O(2)-"]["knockdown"], abs=0.005)
+    assert np.allclose(axi["O(2)-"]["P_over_P_c_3d"], axi["O(2)-"]["P_over_P_c"], atol=0.02)
+    assert axi["O(2)+"]["knockdown_3d"] == pytest.approx(axi["O(2)+"]["knockdown"], abs=0.005)
+    assert np.allclose(axi["O(2)+"]["P_over_P_c_3d"], axi["O(2)+"]["P_over_P_c"], atol=0.04)
 
 
 def test_multiplicity_counts_the_zeros_within_the_window_not_the_sign_changes_of_the_bracket():
