@@ -282,8 +282,12 @@ class SlowNewton(Fold):
 
     basin = 0.0
 
+    def wrong(self, x, p) -> bool:
+        """Where the Jacobian is three times too large."""
+        return abs(x[0] ** 2 + p) > self.basin
+
     def J(self, x, p):
-        return (3 if abs(x[0] ** 2 + p) > self.basin else 1) * super().J(x, p)
+        return (3 if self.wrong(x, p) else 1) * super().J(x, p)
 
 
 def test_a_corrector_that_does_not_contract_gives_up_after_stall_factorisations():
@@ -338,12 +342,12 @@ def test_after_a_failed_corrector_the_step_grows_again_only_after_calm_points():
     assert calm < eager and calm_cost < eager_cost
 
 
-class BranchWindow(Fold):
+class BranchWindow(SlowNewton):
     """The fold with its Jacobian three times too large on a stretch of the path, -0.7 < x < -0.55, as near a
     branch point that an imperfect path passes: there every corrector stalls unless its prediction is very close."""
 
-    def J(self, x, p):
-        return (3 if -0.7 < x[0] < -0.55 else 1) * super().J(x, p)
+    def wrong(self, x, p) -> bool:
+        return -0.7 < x[0] < -0.55
 
 
 def test_held_steps_creep_into_a_stretch_where_correctors_fail_and_eager_ones_jump_it():

@@ -5,7 +5,6 @@ the DE monolayer t^e = 1 on the coarse 3D mesh (about 3 minutes on 2 shared core
 path on a small mesh; the bilayers and the mesh convergence are `slow` (benchmarks/bench_fem3d.py has them all).
 """
 
-import dataclasses
 import json
 import math
 import os
@@ -32,6 +31,7 @@ from reproduction.fem.model3d import Model3DOptions, ShellModel  # noqa: E402
 from reproduction.scene import FemSettings, Geometry, Loading, Material, Scene  # noqa: E402
 from reproduction.store import Store, plain  # noqa: E402
 
+ROOT = Path(__file__).resolve().parents[1]
 MAT = Material(mu_ratio=10.0)
 #: a small mesh for the checks that need no accuracy (the MPI comparison, the energy identities)
 SMALL = Density3D(size=0.35, per_thickness=20.0)
@@ -342,11 +342,29 @@ def test_crossing_converges_with_the_mesh(monolayer):
 def test_every_imperfect_monolayer_ends_in_one_axisymmetric_dimple():
     """Which branch (docs/fem3d.md): the DE monolayer's meshes moved by delta = 1e-4 along each isotropy type of
     m = 5 and at random (three seeds), as the example scene asks it.  40-60 minutes on one rank."""
-    scene = Scene.load(str(Path(__file__).resolve().parents[1] / "examples" / "which_branch_de_monolayer.toml"))
-    parts = ("geometry", "material", "loading", "fem")
-    assert scene.part(*parts) == scene3d(1.0).part(*parts)
-    (out,) = pipeline.which_branch(scene, log=lambda msg: None).values()
+    (out,) = pipeline.which_branch(example_scene("which_branch_de_monolayer.toml", 1.0), log=lambda msg: None).values()
     check_which_branch_of_the_monolayer(out)
+
+
+def example_scene(name: str, te: float) -> Scene:
+    """The example scene `name`, checked to be the balloon and mesh of `scene3d(te)`."""
+    scene = Scene.load(str(ROOT / "examples" / name))
+    parts = ("geometry", "material", "loading", "fem")
+    assert scene.part(*parts) == scene3d(te).part(*parts)
+    return scene
+
+
+def assert_typed_paths_keep_their_type(typed: dict) -> None:
+    """Each typed path keeps its type up to its limit point."""
+    for name, path in typed.items():
+        assert all(r["type"] == name for r in path["rows"][: path["limit"]["index"] + 1]), name
+
+
+def assert_ends_in(path: dict, pattern: str, label) -> None:
+    """The path's last point is of `pattern`, nearer it than a quarter of the way to the nearest other type."""
+    end = path["rows"][-1]
+    others = min(d for t, d in end["distances"].items() if t != pattern)
+    assert end["type"] == pattern and end["type_distance"] < 0.25 * others, label
 
 
 def check_which_branch_of_the_monolayer(out: dict) -> None:
@@ -359,21 +377,17 @@ def check_which_branch_of_the_monolayer(out: dict) -> None:
         assert 0 < limit["index"] < len(rows) - 1, name  # a limit point inside the path: subcritical
         assert 0.9 < limit["P"] / P_c < 0.97, name  # delta = 1e-4 lowers the snap load by 5.5-6.3%
         # past it every balloon, whatever its imperfection, ends in one dimple: the axisymmetric pattern
-        end = rows[-1]
-        assert end["type"] == "O(2)^-", name
-        others = min(d for t, d in end["distances"].items() if t != "O(2)^-")
         # measured 8e-5 to 0.099; O(2)^- itself is 3.71 from its nearest other type (D5^d)
-        assert end["type_distance"] < 0.25 * others, name
+        assert_ends_in(path, "O(2)^-", name)
         # one unstable direction (-1.33 to -1.44) and the two near-zero modes of the dimple's place on the
         # sphere (within +-0.08: zero on a perfect sphere), the rest stiff (0.89 and above)
         lowest = [v for v, _ in path["stability_end"]["lowest"]]
         assert lowest[0] < -0.5 and max(abs(lowest[1]), abs(lowest[2])) < 0.15 and lowest[3] > 0.5, name
         # one dimple, not two antipodal ones: about half of the departure in odd degrees (measured 0.512 and
         # 0.513 for O(2)^- and seed 1, from 0.993 in the degree-5 imperfection), and what the path cost
-        assert 0.4 < branches3d.odd_share(end) < 0.6, name
+        assert 0.4 < branches3d.odd_share(rows[-1]) < 0.6, name
         assert path["cost"]["factorisations"] >= len(rows) - 1 and path["cost"]["seconds"] > 0, name
-    for name, path in out["typed"].items():  # each typed path keeps its type up to its limit point
-        assert all(r["type"] == name for r in path["rows"][: path["limit"]["index"] + 1]), name
+    assert_typed_paths_keep_their_type(out["typed"])
     # the axisymmetric type is the most imperfection-sensitive: lowest limit load, lowest barrier at every load
     assert out["verdict"]["lowest_limit_load"] == "O(2)^-"
     assert out["verdict"]["limit_below_threshold"] == sorted(out["typed"], key=lambda t: abs(out["typed"][t]["limit"]["P"]))
@@ -388,7 +402,6 @@ def check_which_branch_of_the_monolayer(out: dict) -> None:
     assert np.allclose(axi["P_over_P_c_3d"], axi["P_over_P_c"], atol=0.02)
 
 
-ROOT = Path(__file__).resolve().parents[1]
 KEPT_TE09 = ROOT / "docs" / "data" / "which_branch_bilayer_te09"
 
 
@@ -401,17 +414,11 @@ class KeptPaths(Store):
         if kind != "which-branch-path":
             return super().get(kind, parts, label)
         # the file's name ends in a key of the parts and the code: the label finds it whatever the code
-        kept = [json.loads(f.read_text(encoding="utf-8")) for f in (self.root / kind).glob(f"{label}-*.json")]
+        folder = self.path(kind, parts, label).parent
+        kept = [json.loads(f.read_text(encoding="utf-8")) for f in folder.glob(f"{label}-*.json")]
         kept = [item for item in kept if item["parts"] == plain(parts)]
         assert len(kept) == 1, f"{label}: {len(kept)} kept files for these parts"
         return True, kept[0]["value"]
-
-
-def bilayer_te09_scene(**which_branch) -> Scene:
-    scene = Scene.load(str(ROOT / "examples" / "which_branch_bilayer_te09.toml"))
-    parts = ("geometry", "material", "loading", "fem")
-    assert scene.part(*parts) == scene3d(0.9).part(*parts)
-    return scene.replace(which_branch=dataclasses.replace(scene.which_branch, **which_branch))
 
 
 def test_the_kept_bilayer_study_says_what_docs_fem3d_says(tmp_path):
@@ -419,7 +426,7 @@ def test_the_kept_bilayer_study_says_what_docs_fem3d_says(tmp_path):
     about six hours of 3D continuation): the verdict, the barriers and the axisymmetric model's paths with the same
     imperfection (about a minute) computed by this code, and every statement of the docs asserted on them."""
     shutil.copytree(KEPT_TE09, tmp_path / "which-branch-path")
-    scene = bilayer_te09_scene()
+    scene = example_scene("which_branch_bilayer_te09.toml", 0.9)
     (out,) = pipeline.which_branch(scene, KeptPaths(tmp_path), log=lambda msg: None).values()
     assert len(out["random"]) == len(scene.which_branch.seeds) == 3
     check_which_branch_of_the_bilayer_te09(out)
@@ -430,7 +437,7 @@ def test_every_imperfect_bilayer_te09_snaps_into_the_poles_in_pattern():
     """The t^e = 0.9 study computed again, as the example scene asks it (several hours on one rank: the kept
     paths took 48-88 minutes each beside another study, the O(2)- path 24 minutes with the later stall rule); the
     same statements as on the kept paths."""
-    (out,) = pipeline.which_branch(bilayer_te09_scene(), log=lambda msg: None).values()
+    (out,) = pipeline.which_branch(example_scene("which_branch_bilayer_te09.toml", 0.9), log=lambda msg: None).values()
     check_which_branch_of_the_bilayer_te09(out)
 
 
@@ -440,8 +447,7 @@ def check_which_branch_of_the_bilayer_te09(out: dict) -> None:
     P_c, typed = out["detection"]["P"], out["typed"]
     assert out["m"] == 4 and out["detection"]["multiplicity"] == 9
     assert sorted(typed) == ["O(2)+", "O(2)-", "O+", "O-"] and len(out["random"]) >= 2
-    for name, path in typed.items():  # each typed path keeps its type up to its limit point
-        assert all(r["type"] == name for r in path["rows"][: path["limit"]["index"] + 1]), name
+    assert_typed_paths_keep_their_type(typed)
     # the positive types (poles out, six bulges) pass the threshold and turn above it (measured 1.0368 and 1.0057
     # P̄_c), and past the turn no state is stable (13 and 7 unstable directions at the end)
     for name in ("O(2)+", "O+"):
@@ -452,10 +458,8 @@ def check_which_branch_of_the_bilayer_te09(out: dict) -> None:
     # poles-in axisymmetric pattern O(2)- (distances 1e-4 to 0.14; O(2)- is 0.97 from the nearest other type, O(2)+)
     snapping = [typed["O(2)-"], typed["O-"]] + out["random"]
     for k, path in enumerate(snapping):
-        end = path["rows"][-1]
         assert 0.92 < path["limit"]["P"] / P_c < 0.96, k
-        others = min(d for t, d in end["distances"].items() if t != "O(2)-")
-        assert end["type"] == "O(2)-" and end["type_distance"] < 0.25 * others, k
+        assert_ends_in(path, "O(2)-", k)
         assert 1 <= path["stability_end"]["n_unstable"] <= 2, k
     # O- and O(2)- have the lowest limits, 0.34% of P̄_c apart: within the 2.9% by which the coarse mesh splits the
     # crossing, so their order is not asserted; the random ones snap later than O- (0.9379 to 0.9482 against 0.9338)
