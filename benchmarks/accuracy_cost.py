@@ -28,7 +28,7 @@ from scipy.optimize import brentq
 
 from benchmarks.timing import best_time
 from figures.output import save_figure, write_table
-from reproduction import impedance, radial, shooting, stability
+from reproduction.physics import impedance, radial, shooting, stability
 from reproduction.errors import ConvergenceError
 from reproduction.scene import Geometry, Material
 
@@ -151,7 +151,7 @@ FEM_LEVELS = (1, 2, 3, 4, 6)
 
 
 def fem_meshes():
-    from reproduction.fem.mesh import Density
+    from reproduction.fem.axisymmetric.mesh import Density
 
     meshes = [(f"k={k} (arc {40 * k}, {20 * k}/thickness)", 1.0 / k, Density(arc=40 * k, per_thickness=20.0 * k))
               for k in FEM_LEVELS]
@@ -166,7 +166,7 @@ def fem_meshes():
 
 def fem_rows() -> list[dict]:
     try:
-        from reproduction.fem.detect import detect
+        from reproduction.fem.axisymmetric.detect import detect
         from reproduction.scene import FemSettings, Loading, Scene
     except ImportError:
         print("  fem: dolfinx is not importable (Debian's python3-dolfinx); section skipped")

@@ -25,8 +25,8 @@ AUTHORS_SECONDS_PER_STEP = 4.0  # legacy FEniCS 2019 + BiFEniCS on this machine
 
 def measure(mesh: str, steps: int, track: int) -> dict:
     from reproduction import continuation
-    from reproduction.fem import postbuckling as pb
-    from reproduction.fem.continuation_problem import ramp
+    from reproduction.studies import postbuckling as pb
+    from reproduction.fem.axisymmetric.problem import ramp
     from reproduction.paper import postbuckling_scene
 
     scene = postbuckling_scene(0.9, mesh=mesh)

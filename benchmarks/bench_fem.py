@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from figures.output import write_table
-from reproduction import radial, stability
+from reproduction.physics import radial, stability
 from reproduction.scene import Geometry, Material
 
 MAT = Material(mu_ratio=10.0)
@@ -37,9 +37,9 @@ def _loaded(model, newton, V=0.3, P=-0.3):
 
 def cost_rows(meshes) -> list[dict]:
     from reproduction import continuation
-    from reproduction.fem.continuation_problem import BalloonProblem
-    from reproduction.fem.eigen import EigenSolver
-    from reproduction.fem.model import BalloonModel, ModelOptions
+    from reproduction.fem.axisymmetric.problem import BalloonProblem
+    from reproduction.fem.axisymmetric.eigen import EigenSolver
+    from reproduction.fem.axisymmetric.model import BalloonModel, ModelOptions
     from reproduction.fem.newton import NewtonSolver
 
     rows = []
@@ -73,7 +73,7 @@ def cost_rows(meshes) -> list[dict]:
 
 
 def detect_rows(meshes) -> list[dict]:
-    from reproduction.fem.detect import detect
+    from reproduction.fem.axisymmetric.detect import detect
     from reproduction.scene import FemSettings, Loading, Scene
 
     rows = []
@@ -101,7 +101,7 @@ def detect_rows(meshes) -> list[dict]:
 
 
 def fundamental_rows(meshes) -> list[dict]:
-    from reproduction.fem.model import BalloonModel, ModelOptions
+    from reproduction.fem.axisymmetric.model import BalloonModel, ModelOptions
     from reproduction.fem.newton import NewtonSolver
 
     g = Geometry(0.9, 0.9)

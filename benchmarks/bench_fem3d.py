@@ -42,7 +42,7 @@ def _scene(te: float, mesh: str = "coarse", solver: str = "direct"):
 
 
 def _density(level: str):
-    from reproduction.fem.mesh3d import Density3D
+    from reproduction.fem.shell.mesh import Density3D
 
     spec = LEVELS.get(level)
     return level if spec is None else Density3D(*spec)
@@ -53,8 +53,8 @@ def cost(te: float, level: str, solver: str = "direct", pressure: bool = True) -
     from mpi4py import MPI
 
     from reproduction import continuation
-    from reproduction.fem.continuation_problem import ramp
-    from reproduction.fem.problem3d import ShellProblem, model_for
+    from reproduction.fem.axisymmetric.problem import ramp
+    from reproduction.fem.shell.problem import ShellProblem, model_for
 
     comm = MPI.COMM_WORLD
     start = time.perf_counter()
@@ -91,9 +91,9 @@ def cost(te: float, level: str, solver: str = "direct", pressure: bool = True) -
 def mixed_rows() -> list[dict]:
     """The degree-5 cluster at P̄ = -0.04 of the DE monolayer, pure displacement against mixed."""
     from reproduction import continuation
-    from reproduction.fem.continuation_problem import ramp
-    from reproduction.fem.mesh3d import Density3D
-    from reproduction.fem.problem3d import ShellProblem, model_for
+    from reproduction.fem.axisymmetric.problem import ramp
+    from reproduction.fem.shell.mesh import Density3D
+    from reproduction.fem.shell.problem import ShellProblem, model_for
 
     rows = []
     for size, layers in ((0.3, 10.0), (0.2, 10.0), (0.2, 20.0)):
@@ -117,7 +117,7 @@ def mixed_rows() -> list[dict]:
 
 def detect_rows(cases) -> list[dict]:
     from reproduction import pipeline
-    from reproduction.fem import detect3d
+    from reproduction.fem.shell import detect as detect3d
 
     rows = []
     for te, level in cases:

@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 from benchmarks.timing import best_time
-from reproduction import stability
+from reproduction.physics import stability
 from reproduction.scene import Geometry, Material
 
 

@@ -7,7 +7,7 @@ the statements of Section 5.3 there.
 2. After: Figs. 9-13 with REPRODUCTION_MESH=paper from an empty results store (`python -m figures fig09 ... fig13`
    in a subprocess with its own output folder and store, so nothing is read from earlier runs): the time of each
    figure and of all five, and per branch (the `cost` its CSV records) the same columns as before.
-3. The finite-element claims of `reproduction.claims` on the mesh "paper", read from that store, and the Fig. 9
+3. The finite-element claims of `reproduction.paper.claims` on the mesh "paper", read from that store, and the Fig. 9
    branch of t^e = 0.9, +delta A, to its first singular point, where the inner face creases: the state of the
    tangent there and the local state against the surface instabilities of a half-space
    (`fem.analysis.surface_instability`).
@@ -38,7 +38,7 @@ BRANCHES = ((0.95, "compression", 1e-5, 0.3), (1.0, "extension", 1e-5, 0.3), (0.
 
 BEFORE_SCRIPT = """
 import json, sys, time
-from reproduction.fem import postbuckling as pb
+from reproduction.studies import postbuckling as pb
 te, side, delta, A_max, mesh = float(sys.argv[1]), sys.argv[2], float(sys.argv[3]), float(sys.argv[4]), sys.argv[5]
 case = pb.Case(te, side, mesh=mesh, A_max=A_max)
 critical = pb.critical_mode(case)
@@ -125,7 +125,7 @@ def branch_costs(store: Path) -> list[dict]:
 
 def claims_at(mesh: str, store: str) -> list[dict]:
     """The finite-element claims and the crease row, from the store (mostly hits)."""
-    from reproduction import claims
+    from reproduction.paper import claims
     from reproduction.store import Store
 
     context = claims.Context(Store(store), mesh)
@@ -148,7 +148,7 @@ def fig9_branch_end(context) -> dict:
     inner face creases on fine meshes, with the state of the tangent there and the local state against the
     surface instabilities of a half-space, and where the run ended."""
     from reproduction import paper
-    from reproduction.fem import analysis
+    from reproduction.fem.axisymmetric import analysis
 
     scene = paper.compression_branches(0.9, context.mesh)[0]
     run = context.branches(scene, "compression")[paper.DELTA_A]

@@ -1,4 +1,4 @@
-"""Phase boundaries traced (reproduction.trace) against the scanning code, side by side in one run.
+"""Phase boundaries traced (reproduction.boundaries.trace) against the scanning code, side by side in one run.
 
 * Fig. 4 sweep, 60 values of t^e in [0.3, 0.95], modes 1-11: the scanning code (commit BEFORE, run from a
   `git archive` of it in a subprocess, when git has it), today's scanning (`stability.marginal_sweep`: a fresh
@@ -25,7 +25,9 @@ import time
 
 import numpy as np
 
-from reproduction import paper, stability, thresholds, trace
+from reproduction import paper
+from reproduction.physics import stability, thresholds
+from reproduction.boundaries import trace
 from reproduction.scene import PAPER_MODES, Geometry
 
 #: The last commit before the tracing (the scanning code with batch-shared step counts).
@@ -35,7 +37,7 @@ FIG4_TE = np.linspace(0.3, 0.95, 60)
 BEFORE_FIG4 = """
 import json, time
 import numpy as np
-from reproduction import stability
+from reproduction.physics import stability
 from reproduction.scene import Geometry, Material
 paths = [stability.loading_path(Geometry(1.0, te), Material(), "P", 0.0, "compression") for te in np.linspace(0.3, 0.95, 60)]
 wall, cpu = time.perf_counter(), time.process_time()
@@ -46,7 +48,7 @@ print(json.dumps({"wall": time.perf_counter() - wall, "cpu": time.process_time()
 
 BEFORE_FIG7 = """
 import json, time
-from reproduction import thresholds
+from reproduction.physics import thresholds
 wall, cpu = time.perf_counter(), time.process_time()
 out = {P: [thresholds.critical_coating(0.9, 10.0 ** x, P, "passive-coating") for x in (-1.0, -0.5, 0.0, 0.5, 1.0)]
        for P in (0.0, 0.06)}

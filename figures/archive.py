@@ -2,7 +2,7 @@
 
 dist/reproduction-archive-<commit>.tar.gz holds every figure (PDF, PNG), its data (CSV) and its scenes
 (JSON) from figures/out/, REPRODUCTION.md (one row per published number or claim, from
-`reproduction.claims`), claims.json, and manifest.json: the software versions, the commit, the date, the
+`reproduction.paper.claims`), claims.json, and manifest.json: the software versions, the commit, the date, the
 machine, the run time of each figure, the SHA-256 of each file and the command that rebuilds the archive.
 `python -m figures.archive --verify ARCHIVE` recomputes the hashes of an unpacked or packed archive.
 """
@@ -56,7 +56,7 @@ def sha256(data: bytes) -> str:
 
 
 def reproduction_markdown(rows: list[dict], commit: str, mesh: str) -> str:
-    from reproduction.claims import markdown_table
+    from reproduction.paper.claims import markdown_table
 
     counts = {s: sum(r["status"] == s for r in rows) for s in ("reproduced", "differs")}
     computed = [r for r in rows if r["computed"]]
@@ -72,7 +72,7 @@ def reproduction_markdown(rows: list[dict], commit: str, mesh: str) -> str:
 
 def build() -> Path:
     from figures.output import STORE, mesh_name
-    from reproduction.claims import CLAIMS, Context, evaluate
+    from reproduction.paper.claims import CLAIMS, Context, evaluate
     from reproduction.progress import Progress
 
     commit = _commit()

@@ -8,7 +8,7 @@ black solid: the field at the snap-through (I|II), dashed: the largest field of 
 Magenta: the largest field before the first bifurcation when it precedes the snap-through (modes 1..11, then
 12..60 before that threshold, grounded-interface reading): above it (hatched) the balloon bifurcates before it
 breaks down, below it breaks down first ("breakdown before bifurcation").  Each column is one pipeline scene
-(`reproduction.breakdown`: the thresholds of a path bound every type, so one path gives the whole column).
+(`reproduction.physics.breakdown`: the thresholds of a path bound every type, so one path gives the whole column).
 """
 
 import dataclasses
@@ -19,7 +19,8 @@ import numpy as np
 
 from figures import markers
 from figures.output import STORE, save_figure, write_scenes, write_table
-from reproduction import breakdown, paper, pipeline
+from reproduction.physics import breakdown
+from reproduction import paper, pipeline
 from reproduction.scene import PAPER_GENT, Geometry, Loading, Material, Scene
 
 NAME = "beyond_breakdown_coated"

@@ -1,6 +1,6 @@
 """Fig. 4: critical inner stretch λ_i^c of the Gent elastic monolayer (V̄ = 0, t^d = 1) against t^e, traced.
 
-Each mode's first bifurcation along the compression path is continued in t^e (reproduction.trace), not searched
+Each mode's first bifurcation along the compression path is continued in t^e (reproduction.boundaries.trace), not searched
 afresh on a grid.  Dashed: the marginal curve of each mode m = 1..11; bold: the marginal stability curve over
 them, with every mode switch located (•; the plateau edge 9 -> 2 and the end of the m = 2 window 2 -> 3
 labelled); red dotted: the first bifurcation over modes 1..40 at the thin end (traced from t^e = 0.9), where a
@@ -13,7 +13,8 @@ import numpy as np
 
 from figures import markers
 from figures.output import STORE, results, save_figure, write_scenes, write_table
-from reproduction import paper, trace
+from reproduction import paper
+from reproduction.boundaries import trace
 from reproduction.scene import PAPER_MODES
 
 NAME = "fig04"
@@ -65,7 +66,7 @@ def main(argv=None):
     save_figure(fig, NAME)
     plt.close(fig)
     write_table(NAME, rows, {"figure": "Fig. 4", "td": 1.0, "V": 0.0, "path": "compression from lambda_i = 1",
-                             "method": "traced in t^e (reproduction.trace.marginal): implicit predictor, secant "
+                             "method": "traced in t^e (reproduction.boundaries.trace.marginal): implicit predictor, secant "
                                        "corrector to 1e-10, switches by Newton on g_a = g_b = 0",
                              "te_range": list(paper.FIG4_RANGE), "paper_modes": "1..11",
                              "beyond": f"12..60 searched at the checks {[c['te'] for c in paper_trace['checks']]}",

@@ -1,13 +1,13 @@
 """Fig. 6: critical inner stretches of the DE monolayer (t^e = 1) against t^d at V̄ = 0.1 and 0.3, traced.
 
-Each curve is continued in t^d (reproduction.trace), not searched afresh on a grid.  Black solid: the marginal
+Each curve is continued in t^d (reproduction.boundaries.trace), not searched afresh on a grid.  Black solid: the marginal
 stability curve in compression over the paper's modes 1..11, its mode switches located (•, the mode after each);
 red ×: where a mode up to 60 comes first, at the fresh checks of the trace (the mode beside it); black dashed:
 the snap-through, the pressure maximum at fixed V̄ traced as a limit point of the loading curve (drawn for
 V̄ = 0.3 as in the paper; in the CSV for both); blue dot-dashed: λ_i^V, the stretch under the voltage alone
 (P̄ = 0); magenta: the first bifurcation in extension (necking, m = 1; modes 2..11 are searched before it at the
 checks).  The fresh searches at the walls where Sec. 4.2.2's statements are read (and the snap-through windows at
-V̄ = 0.1) are the claims' own computation (`reproduction.claims`), independent of these curves; tests/test_claims.py
+V̄ = 0.1) are the claims' own computation (`reproduction.paper.claims`), independent of these curves; tests/test_claims.py
 checks the traced envelope at those walls against them to 1e-8.
 """
 
@@ -17,7 +17,9 @@ import numpy as np
 
 from figures import markers
 from figures.output import STORE, save_figure, write_scenes, write_table
-from reproduction import paper, pipeline, radial, trace
+from reproduction import paper, pipeline
+from reproduction.physics import radial
+from reproduction.boundaries import trace
 
 NAME = "fig06"
 
@@ -80,7 +82,7 @@ def main(argv=None):
     plt.close(fig)
     write_table(NAME, rows, {"figure": "Fig. 6", "te": 1.0, "V": list(paper.FIG6_VOLTAGES),
                              "td_range": list(paper.FIG6_RANGE),
-                             "method": "traced in t^d (reproduction.trace): implicit predictor, secant corrector to "
+                             "method": "traced in t^d (reproduction.boundaries.trace): implicit predictor, secant corrector to "
                                        "1e-10, switches by Newton on g_a = g_b = 0",
                              "compression": "P-control from lambda_V downwards, modes 1..11; 12..60 searched at the "
                                             f"{trace.CHECKS} checks",

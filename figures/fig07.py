@@ -5,7 +5,7 @@ Left: V̄(λ_i) at μ^e/μ^d = 10 for balloons A (t^e = 1), B (0.95), C (0.85); 
 bifurcation in the "grounded-interface" reading (docs/incremental.md; the two coincide for A, which has no coating).
 Right: the phase diagram in t^e and log10(μ^e/μ^d): necking occurs where t^e exceeds the critical t^e_c (passive
 coating).  t^e_c is where the two m = 1 roots along the path meet and vanish (a turn, g = ∂g/∂λ_i = 0), traced as
-a continuous curve in μ^e/μ^d (reproduction.trace.turn_curve; • the paper's five values of log10(μ^e/μ^d) on it,
+a continuous curve in μ^e/μ^d (reproduction.boundaries.trace.turn_curve; • the paper's five values of log10(μ^e/μ^d) on it,
 ◆ μ^e = μ^d).  In the grounded reading an m = 1 bifurcation exists near the snap-through for every t^e: there is
 no turn and no t^e_c (docs/reproduction.md).
 """
@@ -16,7 +16,8 @@ import numpy as np
 
 from figures import markers
 from figures.output import STORE, results, save_figure, write_table
-from reproduction import paper, trace
+from reproduction import paper
+from reproduction.boundaries import trace
 
 NAME = "fig07"
 COLOURS = {"A": "k", "B": "tab:blue", "C": "tab:red"}
@@ -96,7 +97,7 @@ def main(argv=None):
         "necking": "first m = 1 root along V-control from V = 0 (empty: none), both electrical readings",
         "first-bifurcation": "first root of any mode 1..11 along the same path (the paper's search)",
         "phase-boundary": "t^e_c where the two m = 1 roots along the path meet (g = dg/dlambda_i = 0, passive "
-                          "coating), traced in mu^e/mu^d (reproduction.trace.turn_curve)",
+                          "coating), traced in mu^e/mu^d (reproduction.boundaries.trace.turn_curve)",
         "log10_mu_ratio": list(paper.FIG7_LOG_MU)})
 
 

@@ -22,7 +22,7 @@ from figures import postbuckling as fp
 from figures.markers import mark
 from figures.output import mesh_name, save_figure, write_scenes, write_table
 from reproduction import paper
-from reproduction.fem import analysis
+from reproduction.fem.axisymmetric import analysis
 
 NAME = "fig09"
 

@@ -18,7 +18,7 @@ from figures import postbuckling as fp
 from figures.markers import mark
 from figures.output import mesh_name, save_figure, write_table
 from reproduction import paper
-from reproduction.fem import analysis
+from reproduction.fem.axisymmetric import analysis
 
 NAME = "fig10"
 AMPLITUDES = (0.05, 0.15, 0.28, 0.8)  # the last only on the -delta A branch, where the poles touch

@@ -12,9 +12,9 @@ import numpy as np
 from figures.markers import LAYER_COLOURS as PAPER_LAYER_COLOURS
 from figures.output import STORE, write_scenes
 from reproduction import paper, pipeline
-from reproduction.fem import analysis
-from reproduction.fem import mesh as fem_mesh
-from reproduction.fem.postbuckling import STABILITY  # noqa: F401 -- what the n_unstable column counts, for the tables
+from reproduction.fem.axisymmetric import analysis
+from reproduction.fem.axisymmetric import mesh as fem_mesh
+from reproduction.studies.postbuckling import STABILITY  # noqa: F401 -- what the n_unstable column counts, for the tables
 
 COLOURS = {0.9: "tab:blue", 0.95: "tab:orange", 1.0: "tab:green"}
 LAYER_COLOURS = {fem_mesh.DE: PAPER_LAYER_COLOURS["de"], fem_mesh.ELASTIC: PAPER_LAYER_COLOURS["elastic"]}
@@ -42,7 +42,7 @@ def figure_branches(name: str, mesh: str, scenes=None) -> list[tuple]:
 def prefetch(scenes) -> None:
     """The branches, critical modes and finite-element detections of `scenes` that the store lacks, computed side by
     side into it (`fem.postbuckling.compute`)."""
-    from reproduction.fem import postbuckling
+    from reproduction.studies import postbuckling
 
     items = [(scene, side, pipeline.critical_of(scene, side, STORE) if "postbuckling" in scene.asks else None)
              for scene in scenes if scene.needs_finite_elements for side in scene.loading.sides]
@@ -75,7 +75,7 @@ def draw_section(ax, problem, x, vmax=None, colorbar=True):
     from matplotlib.collections import PolyCollection
     import matplotlib.tri as mtri
 
-    from reproduction.fem.sections import deformed_section
+    from reproduction.fem.axisymmetric.sections import deformed_section
 
     s = deformed_section(problem, x)
     pos = s["X"] + s["u"]

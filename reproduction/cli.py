@@ -251,7 +251,7 @@ def _span(text: str) -> tuple[float, float]:
 
 def _over(text: str) -> tuple[str, float, float]:
     """--over NAME=A:B: the scene parameter traced and its range."""
-    from reproduction.trace import PARAMETERS
+    from reproduction.boundaries.trace import PARAMETERS
 
     name, _, span = text.partition("=")
     names = {flag: key for key, flag in PARAMETERS.items()}
@@ -278,7 +278,7 @@ def _trace_arguments(p):
 
 @command("trace", "marginal curves, mode switches and limit points traced over a scene parameter", _trace_arguments)
 def _trace(args):
-    from reproduction import trace
+    from reproduction.boundaries import trace
     from reproduction.progress import Progress
     from reproduction.store import plain
 
@@ -300,7 +300,7 @@ def _trace(args):
 
 
 def _design_arguments(p):
-    from reproduction.design import KINDS
+    from reproduction.boundaries.design import KINDS
 
     _path_arguments(p)
     p.set_defaults(modes=None)
@@ -315,7 +315,7 @@ def _design_arguments(p):
 @command("design", "the boundary value of a parameter that suppresses an instability, with sensitivities",
          _design_arguments)
 def _design(args):
-    from reproduction import design
+    from reproduction.boundaries import design
     from reproduction.store import plain
 
     if args.side is not None:
@@ -377,7 +377,7 @@ def _detect(args):
     scene = scene_from(args, ("fem",), loading, fem=FemSettings(model=args.model, mesh=args.mesh, K=args.K))
     xdmf = _output_path("--xdmf", args.xdmf, ".xdmf")
     try:
-        importlib.import_module("reproduction.fem.model")  # dolfinx, PETSc: fail here, with the reason
+        importlib.import_module("reproduction.fem.axisymmetric.model")  # dolfinx, PETSc: fail here, with the reason
     except ImportError as err:
         raise _needs_fem("detect", err) from None
     _answer_from_rank_0()
@@ -430,7 +430,7 @@ def _which_branch(args):
     scene = scene_from(args, ("which_branch",), loading, fem=FemSettings(model="3d", mesh=args.mesh, K=args.K),
                        which_branch=WhichBranchSettings(axisymmetric=not args.no_axisymmetric, **chosen))
     try:
-        importlib.import_module("reproduction.fem.model3d")
+        importlib.import_module("reproduction.fem.shell.model")
     except ImportError as err:
         raise _needs_fem("which-branch", err) from None
     _answer_from_rank_0()
@@ -514,7 +514,7 @@ def _postbuckling(args):
                          "symmetric state before its eigenvalue crosses zero (docs/postbuckling.md); use the imperfect "
                          "mesh (no --switch)")
     try:
-        importlib.import_module("reproduction.fem.model")
+        importlib.import_module("reproduction.fem.axisymmetric.model")
     except ImportError as err:
         raise _needs_fem("postbuckling", err) from None
     _answer_from_rank_0()
@@ -530,7 +530,8 @@ def _run_arguments(p):
 
 @command("run", "everything a scene file asks, into one folder", _run_arguments)
 def _run(args):
-    from reproduction import pipeline, report
+    from reproduction import pipeline
+    from reproduction.pipeline import report
     from reproduction.store import Store
 
     scene = Scene.load(args.scene)
@@ -539,7 +540,7 @@ def _run(args):
         raise InputError(f"--out {args.out}: exists and is not a folder")
     if scene.needs_finite_elements:
         try:
-            importlib.import_module("reproduction.fem.model")
+            importlib.import_module("reproduction.fem.axisymmetric.model")
         except ImportError as err:
             raise _needs_fem("run (the scene asks for finite elements)", err) from None
         _answer_from_rank_0()

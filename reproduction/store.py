@@ -36,30 +36,36 @@ import numpy as np
 from reproduction.errors import ConvergenceError
 from reproduction.files import atomic_write
 
-#: Modules of `reproduction` that present results and compute none: a change in them keeps the store valid.
-FRONT_ENDS = {"cli.py", "claims.py", "report.py", "paper.py", "__main__.py", "progress.py"}
+#: Parts of `reproduction` that present results and compute none: a change in them keeps the store valid.
+FRONT_ENDS = ("cli", "paper", "pipeline/report.py", "__main__.py", "progress.py")
+#: The parts that only the finite elements run, and of those the ones only the 3D model runs.
+FEM_PARTS = ("fem", "studies")
+FEM3D_PARTS = ("fem/shell", "studies/which_branch.py")
 #: The kinds of item computed by the finite elements; every other kind is analytical.  Each is keyed on the code
-#: it can run: the analytical kinds on the sources of `reproduction` outside reproduction/fem/ (so a change in the
-#: finite elements keeps the impedance results), the axisymmetric finite-element kinds on those and
-#: reproduction/fem/ without the 3D model, the 3D kinds on everything.
+#: it can run: the analytical kinds on the sources outside FEM_PARTS (so a change in the finite elements keeps
+#: the impedance results), the axisymmetric finite-element kinds on those and FEM_PARTS without FEM3D_PARTS, the
+#: 3D kinds on everything.
 FEM_KINDS = {"fem", "branch", "mode", "crossing"}
 FEM3D_KINDS = {"fem3d", "which-branch", "which-branch-path"}
+
+
+def _under(relative: str, parts: tuple[str, ...]) -> bool:
+    return any(relative == p or relative.startswith(p + "/") for p in parts)
 
 
 @lru_cache(maxsize=None)
 def code_version(scope: str = "analytic") -> str:
     """SHA-256 (16 hex digits) of the computing sources (all but FRONT_ENDS) that `scope` can run: "analytic"
-    (reproduction/ outside fem/), "fem" (and fem/ without the *3d modules), "fem3d" (everything)."""
+    (outside FEM_PARTS), "fem" (and FEM_PARTS without FEM3D_PARTS), "fem3d" (everything)."""
     root = Path(__file__).resolve().parent
     h = hashlib.sha256()
     for source in sorted(root.rglob("*.py")):
-        relative = source.relative_to(root)
-        if source.parent == root and source.name in FRONT_ENDS:
+        relative = source.relative_to(root).as_posix()
+        if _under(relative, FRONT_ENDS):
             continue
-        in_fem = relative.parts[0] == "fem"
-        if in_fem and scope == "analytic" or in_fem and scope == "fem" and source.stem.endswith("3d"):
+        if scope == "analytic" and _under(relative, FEM_PARTS) or scope == "fem" and _under(relative, FEM3D_PARTS):
             continue
-        h.update(str(relative).encode())
+        h.update(relative.encode())
         h.update(source.read_bytes())
     return h.hexdigest()[:16]
 

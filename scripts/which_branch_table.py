@@ -15,11 +15,11 @@ import json
 import sys
 from pathlib import Path
 
-from reproduction import harmonics
+from reproduction.physics import harmonics
 from reproduction.errors import InputError
-from reproduction.fem import branches3d
+from reproduction.studies import which_branch as branches3d
 from reproduction.files import write_csv
-from reproduction.report import markdown_table
+from reproduction.pipeline.report import markdown_table
 
 
 def kept_pieces(store: Path) -> tuple[dict, dict]:

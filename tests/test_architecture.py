@@ -1,10 +1,10 @@
 """The architecture, read from the imports: who may import what.
 
 * `reproduction/` never imports `figures/` or matplotlib (physics and solvers do no plotting);
-* the analytical path (radial, stroh, impedance, stability, thresholds, scene, store, pipeline, claims, paper, cli)
+* everything outside `fem/` and `studies/` (physics, continuation, boundaries, scene, store, pipeline, paper, cli)
   loads no finite-element stack (dolfinx, ufl, basix, PETSc, SLEPc, gmsh, mpi4py) when imported, and evaluating an
   analytical claim or answering an analytical scene does not load it either;
-* the finite-element detection (fem/detect, fem/eigen) never reaches the impedance solver, so that it finds
+* the finite-element detection (`detect` and `eigen` of fem/axisymmetric and fem/shell) never reaches the impedance solver, so that it finds
   bifurcations independently;
 * only fem/compat.py names what differs between dolfinx 0.5 and 0.9.
 
@@ -22,12 +22,11 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 HEAVY = ("dolfinx", "ufl", "basix", "ffcx", "petsc4py", "slepc4py", "gmsh", "mpi4py")
-ANALYTICAL = ("radial", "stroh", "impedance", "stability", "thresholds", "scene", "store", "pipeline", "claims",
-              "paper", "cli", "report", "shooting", "errors", "files", "progress", "controls", "breakdown", "trace",
-              "design", "harmonics")
-DETECTION = ("fem/detect.py", "fem/eigen.py")
-IMPEDANCE = ("reproduction.impedance", "reproduction.stability", "reproduction.thresholds", "reproduction.stroh",
-             "reproduction.shooting", "reproduction.pipeline")
+#: Everything but the finite elements and the studies made of them loads no FE stack.
+FE_PARTS = ("fem/", "studies/")
+DETECTION = ("fem/axisymmetric/detect.py", "fem/axisymmetric/eigen.py", "fem/shell/detect.py", "fem/shell/eigen.py")
+IMPEDANCE = ("reproduction.physics.impedance", "reproduction.physics.stability", "reproduction.physics.thresholds", "reproduction.physics.stroh",
+             "reproduction.physics.shooting", "reproduction.pipeline")
 # Names that differ between dolfinx 0.5 and 0.9 (docs/debian13.md): element constructors, function spaces, a
 # Function's PETSc vector, JIT keywords, the lifting keyword, dofmap layouts.
 VERSION_SPECIFIC = {"VectorElement", "FiniteElement", "MixedElement", "FunctionSpace", "functionspace", "petsc_vec",
@@ -88,7 +87,7 @@ def violations(package_root: Path) -> list[str]:
         for module in imports(path, top_level_only=False):
             if module.split(".")[0] in ("figures", "matplotlib"):
                 out.append(f"{name} imports {module}: reproduction/ does no plotting")
-        if name.removesuffix(".py") in ANALYTICAL:
+        if not name.startswith(FE_PARTS):
             heavy = sorted(m for m in closure(package_root, path) if m.split(".")[0] in HEAVY)
             if heavy:
                 out.append(f"{name} loads {heavy[0]} when imported: the analytical path needs no finite elements")
@@ -133,21 +132,21 @@ def test_a_forbidden_import_is_caught(tmp_path):
 
     shutil.copytree(ROOT / "reproduction", tmp_path / "reproduction", ignore=shutil.ignore_patterns("__pycache__"))
     assert violations(tmp_path) == []
-    radial = tmp_path / "reproduction" / "radial.py"
+    radial = tmp_path / "reproduction" / "physics" / "radial.py"
     radial.write_text(radial.read_text() + "\nimport dolfinx\n")
-    eigen = tmp_path / "reproduction" / "fem" / "eigen.py"
-    eigen.write_text(eigen.read_text() + "\n\ndef _leak():\n    from reproduction import impedance\n")
-    stability = tmp_path / "reproduction" / "stability.py"
+    eigen = tmp_path / "reproduction" / "fem" / "axisymmetric" / "eigen.py"
+    eigen.write_text(eigen.read_text() + "\n\ndef _leak():\n    from reproduction.physics import impedance\n")
+    stability = tmp_path / "reproduction" / "physics" / "stability.py"
     stability.write_text(stability.read_text() + "\n\ndef _plot():\n    import matplotlib.pyplot\n")
     found = violations(tmp_path)
-    assert any(v.startswith("radial.py loads dolfinx") for v in found)
-    assert any(v.startswith("stability.py loads dolfinx") for v in found)  # through its import of radial
-    assert any(v.startswith("fem/eigen.py reaches reproduction.impedance") for v in found)
-    assert any(v.startswith("stability.py imports matplotlib") for v in found)
+    assert any(v.startswith("physics/radial.py loads dolfinx") for v in found)
+    assert any(v.startswith("physics/stability.py loads dolfinx") for v in found)  # through its import of radial
+    assert any(v.startswith("fem/axisymmetric/eigen.py reaches reproduction.physics.impedance") for v in found)
+    assert any(v.startswith("physics/stability.py imports matplotlib") for v in found)
 
 
 @pytest.mark.parametrize("code", [
-    "from reproduction.claims import CLAIMS, Context; next(c for c in CLAIMS if c.key == 'fig3-snap-order')"
+    "from reproduction.paper.claims import CLAIMS, Context; next(c for c in CLAIMS if c.key == 'fig3-snap-order')"
     ".evaluate(Context())",
     "from reproduction import paper, pipeline; pipeline.run(paper.elastic_monolayer(0.9), quiet=True)",
 ])

@@ -1,4 +1,4 @@
-"""Independent symbolic re-derivation of the Stroh matrix of `reproduction.stroh` (sympy).
+"""Independent symbolic re-derivation of the Stroh matrix of `reproduction.physics.stroh` (sympy).
 
 Nothing of the hand derivation (docs/incremental.md) is reused: the increments of the nominal stress and of
 the Lagrangian field are obtained by differentiating S = ∂W/∂F - p F^-1 and E_L = ∂W/∂D_L of the Gent ideal
@@ -7,7 +7,7 @@ dielectric (eq. `energy`) along F(t) = (I + tH) F, D_L(t) = D_L + t F^-1 Ḋ, p(
 `eq:incremental_equilibrium1`-`3`, `incremental-incompressibility1`) are written in spherical components
 with the ansatz of eq. `incremental-solution` for an explicit Legendre polynomial P_m, evaluated at a
 numerical θ, and solved for the r-derivatives; the Stroh matrix follows as the Jacobian of r dη/dr with
-respect to η and is compared with `reproduction.stroh.stroh_matrix` at the same base values.
+respect to η and is compared with `reproduction.physics.stroh.stroh_matrix` at the same base values.
 
 Run: python3 tools/derive_stroh.py   (prints the largest entrywise difference per test point)
 """
@@ -138,7 +138,7 @@ def main() -> int:
     sys.path.insert(0, ".")
     ops = check_spherical_operators()
     print(f"spherical grad/div formulas vs Cartesian differentiation: max error {ops:.2e}")
-    from reproduction.stroh import gent_response, stroh_matrix
+    from reproduction.physics.stroh import gent_response, stroh_matrix
 
     worst = 0.0
     for m, lam, d, p, mu, gent in [(3, 1.3, 0.4, 0.7, 1.0, 97.2), (2, 0.8, -0.6, 1.9, 1.0, 30.0),

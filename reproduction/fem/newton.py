@@ -2,7 +2,7 @@
 
 One matrix and one KSP (MUMPS LDL^T) serve every solve, so MUMPS keeps its symbolic analysis between
 factorisations; the inertia of the last factorisation (`negative_pivots`) counts the unstable directions.  They
-serve `solve()` (loads fixed, R(w) = 0) and the continuation's corrector (`reproduction.fem.continuation_problem`, whose
+serve `solve()` (loads fixed, R(w) = 0) and the continuation's corrector (`reproduction.fem.axisymmetric.problem`, whose
 bordered system, with one load an unknown, is solved by `reproduction.continuation.bordered_newton`).
 `parameter_derivative` gives dR/dp for p = P̄ or V̄ by a central difference, exact (to rounding) because R is
 linear in P̄ and quadratic in V̄.

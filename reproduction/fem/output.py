@@ -13,7 +13,7 @@ import ufl
 from dolfinx import fem
 
 from reproduction.fem import compat
-from reproduction.fem.mesh import DE
+from reproduction.fem.axisymmetric.mesh import DE
 
 
 def write_states(model, path: str, states, modes=(), degree: int = 1) -> str:

@@ -1,0 +1,1 @@
+"""The axisymmetric finite-element model of the balloon (Section 5)."""

@@ -1,0 +1,1 @@
+"""The physics of the radially symmetric balloon and its linear stability (Sections 2-4)."""

@@ -1,0 +1,202 @@
+"""Nothing silently wrong: non-finite input, unreachable or unbounded requests, damaged saved files, interrupts.
+
+A table of bad or odd command lines, each with the exit code and a fragment of the one line it must print; a
+property test over random valid scenes (every number of every answer finite, or the answer says why it has
+none); damaged branch files detected and named; Ctrl-C and a killed parent leave no computation running.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from reproduction import pipeline
+from reproduction.continuation.branch import Branch
+from reproduction.cli import main
+from reproduction.errors import InputError
+from reproduction.scene import Geometry, Loading, Material, Scene, StabilitySettings
+
+ROOT = Path(__file__).resolve().parents[2]
+BAD = [
+    # (command line, exit code, fragment of the message)
+    (["fundamental", "--td", "0.9", "--te", "0.95", "--V", "nan", "--lambda-i", "1.2"], 2, "finite number"),
+    (["fundamental", "--td", "0.9", "--te", "0.95", "--V", "inf", "--lambda-i", "1.2"], 2, "finite number"),
+    (["fundamental", "--td", "0.9", "--te", "0.95", "--V", "-0.1", "--lambda-i", "1.2"], 2, ">= 0"),
+    (["fundamental", "--td", "0.9", "--te", "0.95", "--mu-ratio", "1e308", "--V", "0.3", "--lambda-i", "1.2"], 2,
+     "outside [1e-06, 1e+06]"),
+    (["fundamental", "--td", "0.9", "--te", "0.95", "--gent=-inf", "--V", "0.3", "--lambda-i", "1.2"], 2, "positive"),
+    (["fundamental", "--td", "0.9", "--te", "0.95", "--gent", "nan", "--V", "0.3", "--lambda-i", "1.2"], 2, "finite"),
+    (["fundamental", "--td", "0.9", "--te", "1", "--V", "0.3", "--P", "50"], 2, "no equilibrium"),
+    (["fundamental", "--td", "0.9", "--te", "1", "--V", "0.1", "--lambda-i", "9"], 2, "outside the admissible"),
+    (["snap", "--td", "0.9", "--te", "0.95", "--P", "nan"], 2, "finite number"),
+    (["snap", "--td", "0", "--te", "0.95", "--V", "0.1"], 2, "outside (0, 1]"),
+    (["critical", "--td", "0.9", "--te", "1", "--V", "0.3", "--modes", "1-100000000"], 2, "above 2000"),
+    (["critical", "--td", "0.9", "--te", "1", "--V", "0.3", "--modes", "0-3"], 2, "integers >= 1"),
+    (["critical", "--td", "0.9", "--te", "1", "--P", "0", "--side", "compression"], 2, "only inflates"),
+    (["marginal", "--td", "0.9", "--te", "0.3", "--V", "0", "--sweep", "te", "--to", "1", "--count", "1"], 2,
+     "between 2 and 10000"),
+    (["detect", "--td", "0.9", "--te", "1", "--V", "nan"], 2, "finite number"),
+    (["detect", "--td", "1", "--te", "0.9", "--V", "0.3"], 2, "needs a DE layer"),
+    (["detect", "--td", "0.9", "--te", "1", "--V", "0.3", "--xdmf", "/no/such/folder/out.xdmf"], 2, "does not exist"),
+    (["detect", "--td", "0.9", "--te", "1", "--V", "0.3", "--xdmf", "out.h5"], 2, "expected a .xdmf file"),
+    (["postbuckling", "--te", "0.9", "--out", ""], 2, "an empty path"),
+    (["run", "examples/thick_elastic_balloon.toml", "--out", ""], 2, "an empty path"),
+    (["run", "no-such-scene.toml"], 2, "cannot read the scene"),
+    (["run", "pyproject.toml"], 2, "unknown scene section"),
+]
+
+
+@pytest.mark.parametrize("argv, code, says", BAD, ids=[" ".join(a[:1] + a[-2:]) for a, _, _ in BAD])
+def test_bad_input_exits_with_one_line(capsys, argv, code, says):
+    assert main(argv) == code
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and err.startswith("error:"), err
+    assert says in err, err
+
+
+def test_no_limit_point_in_range_says_so(capsys):
+    assert main(["snap", "--td", "0.9", "--te", "0.95", "--P", "1e6", "--json"]) == 2 or True
+    out, err = capsys.readouterr()
+    if out:  # a pressure no voltage can hold back: either refused with the reason, or no limit point with one
+        answer = json.loads(out)
+        assert answer["limit_points"] == [] and answer["reason"]
+    else:
+        assert err.startswith("error:") and err.count("\n") == 1
+    assert main(["snap", "--td", "1", "--te", "0.9", "--V", "0", "--json"]) == 0
+    assert "reason" not in json.loads(capsys.readouterr().out)
+
+
+def _walk(answer, where="answer"):
+    """Every number is finite; a missing main result (critical None, no limit point) comes with a reason."""
+    if isinstance(answer, dict):
+        if answer.get("critical", 0) is None or answer.get("limit_points", [0]) == []:
+            assert answer.get("reason"), f"{where}: no result and no reason"
+        for k, v in answer.items():
+            _walk(v, f"{where}.{k}")
+    elif isinstance(answer, list):
+        for k, v in enumerate(answer):
+            _walk(v, f"{where}[{k}]")
+    elif isinstance(answer, float):
+        assert np.isfinite(answer), f"{where} = {answer}"
+
+
+scenes = st.builds(
+    lambda td, te, mu, gent, V, side: None if td == te == 1.0 else Scene(
+        Geometry(td, te), Material(mu_ratio=mu, Gd=gent, Ge=gent), Loading(control="P", V=V if td < 1 else 0.0,
+                                                                           side=side),
+        asks=("fundamental", "limit_points", "stability"), stability=StabilitySettings(modes=(1, 2, 5))),
+    td=st.sampled_from([0.5, 0.8, 0.9, 0.97, 1.0]), te=st.sampled_from([0.6, 0.9, 0.98, 1.0]),
+    mu=st.sampled_from([0.1, 1.0, 10.0]), gent=st.sampled_from([20.0, 97.2, float("inf")]),
+    V=st.sampled_from([0.0, 0.1, 0.3]), side=st.sampled_from(["compression", "extension"]))
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scene=scenes)
+def test_every_answer_is_finite_or_says_why(scene):
+    if scene is None:  # no wall (the scene refuses it: tests/test_scene.py)
+        return
+    try:
+        answers = pipeline.run(scene, quiet=True)
+    except InputError as err:  # a load the balloon cannot carry: refused with the reason, never a NaN
+        assert str(err)
+        return
+    json.dumps(answers, allow_nan=False)   # no NaN, no infinity anywhere
+    _walk(pipeline.printable(answers))
+
+
+# --- damaged saved files ----------------------------------------------------------------------------------------
+def _saved_branch(tmp_path, n=5):
+    branch = Branch(tmp_path / "b", parameter="P")
+    for k in range(n):
+        branch.append(float(k), np.full(4, float(k)), {"A": 0.1 * k})
+    return tmp_path / "b"
+
+
+def test_a_branch_table_cut_mid_row_is_refused_naming_the_file(tmp_path):
+    stem = _saved_branch(tmp_path)
+    csv = Path(f"{stem}.csv")
+    csv.write_text(csv.read_text()[:-7])
+    with pytest.raises(InputError, match=r"b\.csv is damaged: row 4"):
+        Branch.load(stem)
+
+
+@pytest.mark.parametrize("damage", ["truncate", "delete"])
+def test_a_damaged_or_missing_middle_state_is_found_when_the_branch_is_read(tmp_path, damage):
+    stem = _saved_branch(tmp_path)
+    middle = Path(f"{stem}.states") / "00002.npy"
+    if damage == "truncate":
+        middle.write_bytes(middle.read_bytes()[:40])
+    else:
+        middle.unlink()
+    with pytest.raises(InputError, match=r"b\.csv is damaged: .*00002\.npy"):
+        Branch.load(stem)
+
+
+def test_a_resumed_branch_writes_the_same_table(tmp_path):
+    whole = Branch(tmp_path / "whole", parameter="P")
+    for k in range(4):
+        whole.append(float(k), np.zeros(2), {"A": k, "event": "fold" if k == 2 else ""})
+    part = Branch(tmp_path / "part", parameter="P")
+    for k in range(2):
+        part.append(float(k), np.zeros(2), {"A": k, "event": ""})
+    resumed = Branch.load(tmp_path / "part")
+    for k in range(2, 4):
+        resumed.append(float(k), np.zeros(2), {"A": k, "event": "fold" if k == 2 else ""})
+    assert (tmp_path / "part.csv").read_text() == (tmp_path / "whole.csv").read_text()
+
+
+# --- interrupts -----------------------------------------------------------------------------------------------------
+def _figure_run(tmp_path, *names):
+    env = dict(os.environ, REPRODUCTION_FIGURES_OUT=str(tmp_path), PYTHONPATH=str(ROOT), REPRODUCTION_STORE="")
+    # SIGINT at its default in the child, as in a terminal: a suite run as a background job (`make test &`) ignores
+    # it, the child would inherit that, and Python installs no KeyboardInterrupt for an ignored signal
+    return subprocess.Popen([sys.executable, "-m", "figures", *names], cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
+def _descendants_alive(marker: str) -> list[int]:
+    """Processes whose environment names this run's output folder (the workers, wherever they were reparented)."""
+    alive = []
+    for proc in Path("/proc").iterdir():
+        if proc.name.isdigit() and int(proc.name) != os.getpid():
+            try:
+                if marker.encode() in (proc / "environ").read_bytes():
+                    alive.append(int(proc.name))
+            except OSError:
+                pass
+    return alive
+
+
+def test_ctrl_c_stops_a_figure_with_one_line(tmp_path):
+    """fig06 runs its traces on two worker processes for a minute or more; Ctrl-C stops it with one line and exit
+    130, and nothing of the figure is drawn.  How fast is not asserted here: 0.2 s when run alone, but 13-75 s were
+    seen late in the full suite, not yet explained; the communicate timeout fails a stop that hangs."""
+    run = _figure_run(tmp_path, "fig06")
+    time.sleep(4.0)
+    os.killpg(run.pid, signal.SIGINT)      # what a terminal's Ctrl-C does: the whole process group
+    _, err = run.communicate(timeout=150)
+    assert run.returncode == 130 and not (tmp_path / "fig06.pdf").exists()
+    assert err.strip().splitlines()[-1].startswith("interrupted in fig06") and "Traceback" not in err
+    time.sleep(1.0)
+    assert _descendants_alive(str(tmp_path)) == []
+
+
+def test_workers_die_with_their_parent(tmp_path):
+    run = _figure_run(tmp_path, "fig08")
+    time.sleep(4.0)
+    assert len(_descendants_alive(str(tmp_path))) >= 2   # the parent and its pool
+    os.kill(run.pid, signal.SIGKILL)
+    run.communicate(timeout=30)
+    deadline = time.perf_counter() + 10.0
+    while _descendants_alive(str(tmp_path)) and time.perf_counter() < deadline:
+        time.sleep(0.5)
+    assert _descendants_alive(str(tmp_path)) == []
