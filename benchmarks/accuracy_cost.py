@@ -28,8 +28,8 @@ from scipy.optimize import brentq
 
 from benchmarks.timing import best_time
 from figures.output import save_figure, write_table
-from reproduction.physics import impedance, radial, shooting, stability
 from reproduction.errors import ConvergenceError
+from reproduction.physics import impedance, radial, shooting, stability
 from reproduction.scene import Geometry, Material
 
 RADIAL_CASES = {
@@ -373,7 +373,8 @@ def write_answer(rows: list[dict]) -> str:
         "  bifurcation, located to 1e-4 in the load) on the DE monolayer t^d = 0.9, V̄ = 0.3, compression (m = 5);",
         "  error of P̄_c against the impedance threshold; mesh levels are the family",
         "  `Density(arc=40k, per_thickness=20k)`, k = 1, 2, 3, 4, 6 (k = 2 is mesh.py's `coarse`), and `default`",
-        "  (`paper` with REPRODUCTION_BENCH_PAPER_MESH=1), and unstructured interiors (`Density(..., structured=False)`,",
+        ("  (`paper` with REPRODUCTION_BENCH_PAPER_MESH=1), and unstructured interiors "
+         "(`Density(..., structured=False)`,"),
         "  same boundary nodes) at k = 2 and 4.  The FE error is the mesh error plus the quasi-incompressibility",
         "  error, about 1/(K/mu) (bench_fem's fundamental table): the extrapolations below give the second.",
         "",

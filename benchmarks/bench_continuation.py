@@ -25,9 +25,9 @@ AUTHORS_SECONDS_PER_STEP = 4.0  # legacy FEniCS 2019 + BiFEniCS on this machine
 
 def measure(mesh: str, steps: int, track: int) -> dict:
     from reproduction import continuation
-    from reproduction.studies import postbuckling as pb
     from reproduction.fem.axisymmetric.problem import ramp
     from reproduction.paper import postbuckling_scene
+    from reproduction.studies import postbuckling as pb
 
     scene = postbuckling_scene(0.9, mesh=mesh)
     t = time.perf_counter()

@@ -37,9 +37,9 @@ def _loaded(model, newton, V=0.3, P=-0.3):
 
 def cost_rows(meshes) -> list[dict]:
     from reproduction import continuation
-    from reproduction.fem.axisymmetric.problem import BalloonProblem
     from reproduction.fem.axisymmetric.eigen import EigenSolver
     from reproduction.fem.axisymmetric.model import BalloonModel, ModelOptions
+    from reproduction.fem.axisymmetric.problem import BalloonProblem
     from reproduction.fem.newton import NewtonSolver
 
     rows = []

@@ -27,7 +27,6 @@ import subprocess
 import sys
 import time
 
-
 MU_RATIO, V, P_COST = 10.0, 0.3, -0.03
 #: the weak-scaling mesh: about twice the DOFs of "coarse" (its surface triangles sqrt(2) smaller)
 LEVELS = {"coarse": None, "coarse-x2": (0.2 / 2**0.5, 20.0), "default": None}

@@ -165,7 +165,8 @@ def fig9_branch_end(context) -> dict:
              f"P̄ = {singular['P']:.4f}: lowest eigenvalue {end['eigenvalue']:.2f}, its mode on the {end['surface']} "
              f"surface at Θ = {end['theta_deg']:.1f}°, carried by {100 * end['share']:.1f}% of its nodes "
              f"({'localised' if end['localised'] else 'global'}); smallest in-plane stretch {end['min_stretch']:.3f} "
-             f"at R = {end['min_stretch_R']:.3f}, Θ = {end['min_stretch_theta_deg']:.1f}° (hoop {end['hoop_there']:.3f}, "
+             f"at R = {end['min_stretch_R']:.3f}, Θ = {end['min_stretch_theta_deg']:.1f}° "
+             f"(hoop {end['hoop_there']:.3f}, "
              f"field {face['field']:.3f}); Biot's limit there {face['biot_limit']:.3f} (stretch/limit "
              f"{face['ratio']:.3f}), plane-strain equivalent {face['plane_strain_stretch']:.3f} against the crease "
              f"onset {face['crease_stretch']:.2f}")

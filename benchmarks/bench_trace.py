@@ -4,10 +4,10 @@
   `git archive` of it in a subprocess, when git has it), today's scanning (`stability.marginal_sweep`: a fresh
   search at every t^e) and the trace (`trace.marginal` visiting the same 60 values), with the largest difference
   of the traced roots from the scanned ones and the mode switches located;
-* Fig. 6 (DE monolayer, 18 values of t^d, V̄ = 0.1 and 0.3): the traces the figure draws (`reproduction.paper.traces("fig06")`:
-  compression 1-11 with 12-60 searched at the checks, extension m = 1 with 2-11 searched at the checks, the
-  snap-through P̄_max(t^d)) against today's scanning of the same questions at the 18 values (compression over
-  modes 1-11 and 12-60 beyond the threshold, extension m = 1 and 2-11 beyond it);
+* Fig. 6 (DE monolayer, 18 values of t^d, V̄ = 0.1 and 0.3): the traces the figure draws
+  (`reproduction.paper.traces("fig06")`: compression 1-11 with 12-60 searched at the checks, extension m = 1 with 2-11
+  searched at the checks, the snap-through P̄_max(t^d)) against today's scanning of the same questions at the 18 values
+  (compression over modes 1-11 and 12-60 beyond the threshold, extension m = 1 and 2-11 beyond it);
 * Fig. 7 right (critical coating t^e_c against μ^e/μ^d, passive coating, P̄ = 0 and 0.06): the bisections of the
   code before (5 points per curve, t^e to 1e-4) against the traced curves the figure draws (continuous, t^e to
   rounding).
@@ -26,8 +26,9 @@ import time
 import numpy as np
 
 from reproduction import paper
-from reproduction.physics import stability, thresholds
 from reproduction.boundaries import trace
+from reproduction.physics import stability, thresholds
+from reproduction.pipeline import boundary_asks
 from reproduction.scene import PAPER_MODES, Geometry
 
 #: The last commit before the tracing (the scanning code with batch-shared step counts).
@@ -37,9 +38,10 @@ FIG4_TE = np.linspace(0.3, 0.95, 60)
 BEFORE_FIG4 = """
 import json, time
 import numpy as np
-from reproduction.physics import stability
+from reproduction import stability
 from reproduction.scene import Geometry, Material
-paths = [stability.loading_path(Geometry(1.0, te), Material(), "P", 0.0, "compression") for te in np.linspace(0.3, 0.95, 60)]
+paths = [stability.loading_path(Geometry(1.0, te), Material(), "P", 0.0, "compression")
+         for te in np.linspace(0.3, 0.95, 60)]
 wall, cpu = time.perf_counter(), time.process_time()
 table, critical = stability.marginal_sweep(paths, range(1, 12))
 print(json.dumps({"wall": time.perf_counter() - wall, "cpu": time.process_time() - cpu,
@@ -48,7 +50,7 @@ print(json.dumps({"wall": time.perf_counter() - wall, "cpu": time.process_time()
 
 BEFORE_FIG7 = """
 import json, time
-from reproduction.physics import thresholds
+from reproduction import thresholds
 wall, cpu = time.perf_counter(), time.process_time()
 out = {P: [thresholds.critical_coating(0.9, 10.0 ** x, P, "passive-coating") for x in (-1.0, -0.5, 0.0, 0.5, 1.0)]
        for P in (0.0, 0.06)}
@@ -114,8 +116,8 @@ def fig6() -> None:
 
     print(f"Fig. 6, 18 t^d, V̄ = 0.1 and 0.3 ({load()}):")
     traced_by = {}
-    for key, (what, scene, arguments) in paper.traces("fig06").items():
-        traced_by[key], wall, cpu = timed(lambda: trace.stored(None, what, scene, **arguments))
+    for key, scene in paper.traces("fig06").items():
+        traced_by[key], wall, cpu = timed(lambda: boundary_asks.trace(scene))
         print(f"  traced {key[1]:11s} V̄ = {key[0]}: {wall:6.2f} s wall {cpu:6.2f} s CPU")
     total_scan = 0.0
     for V in paper.FIG6_VOLTAGES:
@@ -142,8 +144,7 @@ def fig7() -> None:
     old = before(BEFORE_FIG7)
     if old is not None:
         print(f"  before (5 bisections per curve, t^e to 1e-4): {old['wall']:6.2f} s wall {old['cpu']:6.2f} s CPU")
-    out, wall, cpu = timed(lambda: [trace.stored(None, what, scene, **arguments)
-                                    for what, scene, arguments in paper.traces("fig07").values()])
+    out, wall, cpu = timed(lambda: [boundary_asks.trace(scene)["turn"] for scene in paper.traces("fig07").values()])
     print(f"  traced curves:  {wall:6.2f} s wall {cpu:6.2f} s CPU ({sum(len(c['points']) for c in out)} points)")
     if old is not None:
         worst = max(abs(p["te"] - old["te_c"][str(P)][k])

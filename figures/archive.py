@@ -56,13 +56,13 @@ def sha256(data: bytes) -> str:
 
 
 def reproduction_markdown(rows: list[dict], commit: str, mesh: str) -> str:
-    from reproduction.paper.claims import markdown_table
+    from reproduction.paper.claims import claims_table
 
     counts = {s: sum(r["status"] == s for r in rows) for s in ("reproduced", "differs")}
     computed = [r for r in rows if r["computed"]]
     text = (f"# Reproduction record\n\nCommit {commit}; finite elements on the {mesh} mesh. {counts['reproduced']} "
             f"statements reproduced, {counts['differs']} differ (each with what the project finds instead, checked "
-            "within its own tolerance; docs/reproduction.md has the evidence).\n\n" + markdown_table(rows))
+            "within its own tolerance; docs/reproduction.md has the evidence).\n\n" + claims_table(rows))
     text += ("\n## What the claims computed beyond the figures\n\nEvery claim reads the results the figures stored "
              "(`figures/out/store/`); these computed something no figure makes, for the reason given:\n\n")
     text += "".join(f"- `{r['key']}`: {r['computed']} result(s); {r['computes'] or 'no reason declared'}\n"
@@ -160,7 +160,8 @@ def verify(path: Path) -> list[str]:
 def main(argv: list[str]) -> int:
     if argv[:1] == ["--verify"]:
         if len(argv) != 2:
-            print("usage: python -m figures.archive --verify ARCHIVE (a .tar.gz or an unpacked folder)", file=sys.stderr)
+            print("usage: python -m figures.archive --verify ARCHIVE (a .tar.gz or an unpacked folder)",
+                  file=sys.stderr)
             return 2
         try:
             bad = verify(Path(argv[1]))

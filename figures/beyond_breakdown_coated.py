@@ -19,8 +19,8 @@ import numpy as np
 
 from figures import markers
 from figures.output import STORE, save_figure, write_scenes, write_table
-from reproduction.physics import breakdown
 from reproduction import paper, pipeline
+from reproduction.physics import breakdown, controls
 from reproduction.scene import PAPER_GENT, Geometry, Loading, Material, Scene
 
 NAME = "beyond_breakdown_coated"
@@ -40,18 +40,18 @@ def scene(geometry: Geometry, material: Material, P: float, name: str) -> Scene:
                  stability=paper.THRESHOLDS, name=name)
 
 
-def rows_of(name: str, cases, axis: str) -> tuple[list[tuple[dict, breakdown.Thresholds]], list[Scene]]:
+def rows_of(name: str, cases, axis: str) -> tuple[list[tuple[dict, breakdown.BreakdownLimits]], list[Scene]]:
     """(row, thresholds) per (P̄, k, case) of figure `name`: the critical breakdown fields of the case's path
-    (`breakdown.thresholds`, with its first bifurcation); `cases`: (value of `axis`, geometry, material)."""
+    (`breakdown.breakdown_limits`, with its first bifurcation); `cases`: (value of `axis`, geometry, material)."""
     scenes = [scene(g, mat, P, f"{name} {axis}={x:g} P={P:g}") for P in PRESSURES for x, g, mat in cases]
     answers = pipeline.run_many(scenes, STORE, label=name)
     rows = []
     for s, answer, (x, g, mat) in zip(scenes, answers, [c for _ in PRESSURES for c in cases]):
         first = answer["stability"]["extension"]["critical"]
-        path = pipeline.loading_path(s, "extension")
+        path = controls.scene_path(s, "extension")
         for k in EXPONENTS:
             ld = Loading(control="V", P=s.loading.P, breakdown_exponent=k)
-            found = breakdown.thresholds(path, ld, g, mat, first)
+            found = breakdown.breakdown_limits(path, ld, g, mat, first)
             fields = found.to_dict()
             rows.append(({"P": s.loading.P, "k": k, axis: x, "lambda_snap": found.snap["lambda_i"],
                           "V_snap": found.snap["V"], "lambda_target": found.target,
@@ -62,7 +62,7 @@ def rows_of(name: str, cases, axis: str) -> tuple[list[tuple[dict, breakdown.Thr
     return rows, scenes
 
 
-def draw(name: str, entries: list[tuple[dict, breakdown.Thresholds]], axis: str, label: str, title: str) -> None:
+def draw(name: str, entries: list[tuple[dict, breakdown.BreakdownLimits]], axis: str, label: str, title: str) -> None:
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch

@@ -12,7 +12,8 @@ import numpy as np
 
 from figures import markers
 from figures.output import results, save_figure, write_table
-from reproduction import paper, pipeline
+from reproduction import paper
+from reproduction.physics import modes
 
 NAME = "fig03"
 
@@ -36,7 +37,7 @@ def main(argv=None):
             markers.mark(ax, lp["lambda_i"], lp["P"], "snap")
         ax.set_title(f"({label}) $t^e = {te:g}$", fontsize=10)
         markers.finish(ax)
-        shape = pipeline.mode_shape(scene, "compression", c)
+        shape = modes.mode_at(scene, "compression", c)
         markers.draw_shape(axes[1, col], shape, title=f"m = {c['m']} at $\\lambda_i^c$ = {c['lambda_i']:.4f}")
         rows += [{"series": "curve", "te": te, "lambda_i": x, "P": y} for x, y in zip(lam[shown], P[shown])]
         rows.append({"series": "buckling", "te": te, "lambda_i": c["lambda_i"], "P": c["P"], "m": c["m"],

@@ -1,7 +1,8 @@
 """Fig. 4: critical inner stretch λ_i^c of the Gent elastic monolayer (V̄ = 0, t^d = 1) against t^e, traced.
 
-Each mode's first bifurcation along the compression path is continued in t^e (reproduction.boundaries.trace), not searched
-afresh on a grid.  Dashed: the marginal curve of each mode m = 1..11; bold: the marginal stability curve over
+Each mode's first bifurcation along the compression path is continued in t^e (the pipeline's trace ask,
+reproduction.boundaries.trace), not searched afresh on a grid.
+Dashed: the marginal curve of each mode m = 1..11; bold: the marginal stability curve over
 them, with every mode switch located (•; the plateau edge 9 -> 2 and the end of the m = 2 window 2 -> 3
 labelled); red dotted: the first bifurcation over modes 1..40 at the thin end (traced from t^e = 0.9), where a
 mode above the paper's 11 comes first (small red dots: its switches).  m = 1 has no root on any path.
@@ -13,8 +14,7 @@ import numpy as np
 
 from figures import markers
 from figures.output import STORE, results, save_figure, write_scenes, write_table
-from reproduction import paper
-from reproduction.boundaries import trace
+from reproduction import paper, pipeline
 from reproduction.scene import PAPER_MODES
 
 NAME = "fig04"
@@ -23,10 +23,10 @@ NAME = "fig04"
 def main(argv=None):
     import matplotlib.pyplot as plt
 
-    traced = {key: trace.stored(STORE, what, scene, **arguments)
-              for key, (what, scene, arguments) in paper.traces(NAME).items()}
+    scenes = paper.traces(NAME)   # the scenes that ask "trace" (docs/scenes.md [trace])
+    traced = {key: pipeline.run(scene, STORE, quiet=True)["trace"] for key, scene in scenes.items()}
     samples = results(NAME)   # fresh searches at the claims' walls, drawn on the traced curves
-    write_scenes(NAME, [scene for _, scene, _ in paper.traces(NAME).values()][:1] + [s for s, _ in samples])
+    write_scenes(NAME, list(scenes.values())[:1] + [s for s, _ in samples])
     paper_trace, thin = traced["paper"], traced["thin"]
     fig, ax = plt.subplots(figsize=(6.5, 5))
     rows = []
@@ -66,13 +66,14 @@ def main(argv=None):
     save_figure(fig, NAME)
     plt.close(fig)
     write_table(NAME, rows, {"figure": "Fig. 4", "td": 1.0, "V": 0.0, "path": "compression from lambda_i = 1",
-                             "method": "traced in t^e (reproduction.boundaries.trace.marginal): implicit predictor, secant "
-                                       "corrector to 1e-10, switches by Newton on g_a = g_b = 0",
+                             "method": "traced in t^e (reproduction.boundaries.trace.marginal): implicit predictor, "
+                                       "secant corrector to 1e-10, switches by Newton on g_a = g_b = 0",
                              "te_range": list(paper.FIG4_RANGE), "paper_modes": "1..11",
                              "beyond": f"12..60 searched at the checks {[c['te'] for c in paper_trace['checks']]}",
                              "thin_end": f"modes 1..{max(paper.FIG4_THIN_MODES)} traced over t^e in "
                                          f"{list(paper.FIG4_THIN)}",
-                             "fresh": "fresh searches (modes 1..11, 12..60 before their threshold) at the claims' walls"})
+                             "fresh": "fresh searches (modes 1..11, 12..60 before their threshold) "
+                                      "at the claims' walls"})
 
 
 if __name__ == "__main__":

@@ -12,7 +12,8 @@ import numpy as np
 
 from figures import markers
 from figures.output import results, save_figure, write_table
-from reproduction import paper, pipeline
+from reproduction import paper
+from reproduction.physics import modes
 
 NAME = "fig05"
 
@@ -39,10 +40,10 @@ def main(argv=None):
         ax.set_title(f"$\\overline{{V}} = {V:g}$, $t^d = {scene.geometry.td:g}$, $t^e = 1$", fontsize=10)
         markers.finish(ax)
         inset = ax.inset_axes([0.22, 0.5, 0.3, 0.42])
-        markers.draw_shape(inset, pipeline.mode_shape(scene, "compression", c), title=f"× m = {c['m']}")
+        markers.draw_shape(inset, modes.mode_at(scene, "compression", c), title=f"× m = {c['m']}")
         if e is not None:
             inset = ax.inset_axes([0.5, 0.5, 0.3, 0.42])
-            shape = pipeline.mode_shape(scene, "extension", e)
+            shape = modes.mode_at(scene, "extension", e)
             amp = markers.necking_amplitude(shape) if e["m"] == 1 else markers.SHAPE_AMPLITUDE
             markers.draw_shape(inset, shape, amplitude=amp, title=f"■ m = {e['m']}")
         rows += [{"series": "curve", "V": V, "lambda_i": x, "P": y} for x, y in zip(lam[shown], P[shown])]

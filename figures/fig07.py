@@ -5,8 +5,8 @@ Left: V̄(λ_i) at μ^e/μ^d = 10 for balloons A (t^e = 1), B (0.95), C (0.85); 
 bifurcation in the "grounded-interface" reading (docs/incremental.md; the two coincide for A, which has no coating).
 Right: the phase diagram in t^e and log10(μ^e/μ^d): necking occurs where t^e exceeds the critical t^e_c (passive
 coating).  t^e_c is where the two m = 1 roots along the path meet and vanish (a turn, g = ∂g/∂λ_i = 0), traced as
-a continuous curve in μ^e/μ^d (reproduction.boundaries.trace.turn_curve; • the paper's five values of log10(μ^e/μ^d) on it,
-◆ μ^e = μ^d).  In the grounded reading an m = 1 bifurcation exists near the snap-through for every t^e: there is
+a continuous curve in μ^e/μ^d (reproduction.boundaries.trace.turn_curve; • the paper's five values of log10(μ^e/μ^d) on
+it, ◆ μ^e = μ^d).  In the grounded reading an m = 1 bifurcation exists near the snap-through for every t^e: there is
 no turn and no t^e_c (docs/reproduction.md).
 """
 
@@ -16,8 +16,7 @@ import numpy as np
 
 from figures import markers
 from figures.output import STORE, results, save_figure, write_table
-from reproduction import paper
-from reproduction.boundaries import trace
+from reproduction import paper, pipeline
 
 NAME = "fig07"
 COLOURS = {"A": "k", "B": "tab:blue", "C": "tab:red"}
@@ -44,10 +43,9 @@ def main(argv=None):
         neck = a["modes"][0]
         curves.append({"series": f"necking-{reading}", **base, "lambda_i": neck["lambda_i"], "V": neck["V"], "m": 1})
         if a["critical"] is not None:  # short-wave wrinkling can precede the snap-through
-            curves.append({"series": f"first-bifurcation-m1..11-{reading}", **base, "lambda_i": a["critical"]["lambda_i"],
-                           "V": a["critical"]["V"], "m": a["critical"]["m"]})
-    boundary = {P: trace.stored(STORE, what, scene, **arguments)
-                for P, (what, scene, arguments) in paper.traces(NAME).items()}
+            curves.append({"series": f"first-bifurcation-m1..11-{reading}", **base,
+                           "lambda_i": a["critical"]["lambda_i"], "V": a["critical"]["V"], "m": a["critical"]["m"]})
+    boundary = {P: pipeline.run(scene, STORE, quiet=True)["trace"]["turn"] for P, scene in paper.traces(NAME).items()}
     phase = [{"series": "phase-boundary", "P": P, "log10_mu_ratio": float(np.log10(p["mu_ratio"])), "te_c": p["te"],
               "lambda_i": p["lambda_i"], "V": p["V"]} for P in paper.FIG7_PRESSURES for p in boundary[P]["points"]]
     fig, axes = plt.subplots(2, 2, figsize=(11, 9))
@@ -56,7 +54,8 @@ def main(argv=None):
         for name, te in paper.FIG7_BALLOONS.items():
             sel = lambda s: [r for r in curves if r["P"] == P and r["balloon"] == name and r["series"] == s]
             c = sel("curve")
-            ax.plot([r["lambda_i"] for r in c], [r["V"] for r in c], color=COLOURS[name], label=f"{name}: $t^e = {te:g}$")
+            ax.plot([r["lambda_i"] for r in c], [r["V"] for r in c], color=COLOURS[name],
+                    label=f"{name}: $t^e = {te:g}$")
             for r in sel("snap-maximum") + sel("snap-minimum"):
                 markers.mark(ax, r["lambda_i"], r["V"], "snap", colour=COLOURS[name])
             for r in sel("necking-passive-coating"):

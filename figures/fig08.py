@@ -11,7 +11,8 @@ import numpy as np
 
 from figures import markers
 from figures.output import results, save_figure, write_table
-from reproduction import paper, pipeline
+from reproduction import paper
+from reproduction.physics import modes
 
 NAME = "fig08"
 COLOURS = {0.9: "tab:blue", 0.95: "tab:orange", 1.0: "tab:green"}
@@ -40,14 +41,15 @@ def main(argv=None):
             rows.append({"series": f"snap-{lp['kind']}", "te": te, "lambda_i": lp["lambda_i"], "P": lp["P"]})
         if e is not None:
             markers.mark(ax, e["lambda_i"], e["P"], "extension", colour=COLOURS[te])
-        markers.draw_shape(fig.add_subplot(grid[k, 2]), pipeline.mode_shape(scene, "compression", c),
+        markers.draw_shape(fig.add_subplot(grid[k, 2]), modes.mode_at(scene, "compression", c),
                            title=f"$t^e = {te:g}$: m = {c['m']}, $\\overline{{P}}$ = {c['P']:.3f}")
         rows += [{"series": "curve", "te": te, "lambda_i": x, "P": y} for x, y in zip(lam[shown], P[shown])]
     for scene, answers in runs:
         for side, a in answers["stability"].items():
             p = a["critical"]
             rows.append({"series": side, "reading": scene.stability.electrical, "te": scene.geometry.te,
-                         "lambda_i": p["lambda_i"] if p else None, "P": p["P"] if p else None, "m": p["m"] if p else -1})
+                         "lambda_i": p["lambda_i"] if p else None, "P": p["P"] if p else None,
+                         "m": p["m"] if p else -1})
     ax.set_ylim(-1.0, 1.6)
     ax.legend(fontsize=8, loc="upper right")
     markers.finish(ax)

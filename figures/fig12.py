@@ -22,7 +22,7 @@ NAME = "fig12"
 def main(argv=None):
     mesh = mesh_name(argv)
     critical, runs = fp.by_case(NAME, mesh)[(1.0, "extension")]
-    (coated,) = pipeline.fem(paper.coated_extension(mesh), STORE).values()
+    (coated,) = pipeline.fem_answer(paper.coated_extension(mesh), STORE).values()
     fig, (ax, right) = plt.subplots(1, 2, figsize=(9, 4))
     rows = []
     for delta, run in runs.items():

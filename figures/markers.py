@@ -43,7 +43,7 @@ def marker_legend(ax, kinds=("compression", "snap", "extension"), **kwargs):
 
 
 def draw_shape(ax, shape, amplitude: float = SHAPE_AMPLITUDE, samples: int = 361, title: str | None = None):
-    """The meridional section of the buckled balloon (mode `shape`, a reproduction.physics.impedance.ModeShape); the largest
+    """The meridional section of the buckled balloon (mode `shape`, a reproduction.physics.modes.ModeShape); the largest
     incremental displacement drawn is `amplitude` r_o."""
     from matplotlib.patches import PathPatch
     from matplotlib.path import Path

@@ -72,8 +72,8 @@ def picks(result, amplitudes) -> list[int]:
 
 def draw_section(ax, problem, x, vmax=None, colorbar=True):
     """The deformed section: |u|/R_o on the left half (mirrored), the layers on the right (paper's style)."""
-    from matplotlib.collections import PolyCollection
     import matplotlib.tri as mtri
+    from matplotlib.collections import PolyCollection
 
     from reproduction.fem.axisymmetric.sections import deformed_section
 

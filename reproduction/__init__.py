@@ -7,6 +7,6 @@ physical voltage across the DE layer is V̄ (R_m - R_i).
 
 from reproduction.errors import ConvergenceError, InputError
 from reproduction.scene import Geometry, Material, Scene
+from reproduction.version import __version__
 
-__all__ = ["ConvergenceError", "InputError", "Geometry", "Material", "Scene"]
-__version__ = "0.1.0"
+__all__ = ["ConvergenceError", "InputError", "Geometry", "Material", "Scene", "__version__"]

@@ -37,7 +37,8 @@ class Progress:
                 eta = elapsed / max(self.work_done, 1e-12) * max(self.work_total - self.work_done, 0.0)
             else:
                 eta = elapsed / max(self.count - self._done, 1) * (self.total - self.count)
-            head = f"{self.count}/{self.total} {100 * self.count / self.total:3.0f}%  elapsed {elapsed:.1f} s  ETA {eta:.1f} s"
+            head = (f"{self.count}/{self.total} {100 * self.count / self.total:3.0f}%  elapsed {elapsed:.1f} s  "
+                    f"ETA {eta:.1f} s")
         else:
             head = f"{self.count}  elapsed {elapsed:.1f} s"
         print(f"{self.label}  {head}  {note}".rstrip(), file=self.stream, flush=True)

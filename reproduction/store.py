@@ -130,7 +130,8 @@ class Store:
         """How many items are kept (JSON values and arrays), those that worker processes wrote included."""
         if self.root is None or not self.root.exists():
             return 0
-        return sum(1 for f in self.root.rglob("*") if f.name.endswith((".json", ".npy")) and not f.name.endswith(".npy.json"))
+        return sum(1 for f in self.root.rglob("*")
+                   if f.name.endswith((".json", ".npy")) and not f.name.endswith(".npy.json"))
 
     def path(self, kind: str, parts: Mapping[str, Any], label: str = "") -> Path | None:
         """Where the item of `kind` keyed on `parts` lives (None for a store that keeps nothing)."""
@@ -164,8 +165,8 @@ class Store:
         self.misses += 1
         value = plain(value)
         try:
-            text = json.dumps({"kind": kind, "parts": plain(parts), "code": code_version(scope_of(kind)), "value": value},
-                              allow_nan=False)
+            text = json.dumps({"kind": kind, "parts": plain(parts), "code": code_version(scope_of(kind)),
+                               "value": value}, allow_nan=False)
         except ValueError:
             raise ConvergenceError(f"{kind} {label}: the result holds an infinite number") from None
         path = self.path(kind, parts, label)

@@ -15,11 +15,11 @@ import json
 import sys
 from pathlib import Path
 
-from reproduction.physics import harmonics
 from reproduction.errors import InputError
-from reproduction.studies import which_branch as branches3d
 from reproduction.files import write_csv
+from reproduction.physics import harmonics
 from reproduction.pipeline.report import markdown_table
+from reproduction.studies import which_branch as branches3d
 
 
 def kept_pieces(store: Path) -> tuple[dict, dict]:

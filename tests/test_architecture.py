@@ -4,9 +4,14 @@
 * everything outside `fem/` and `studies/` (physics, continuation, boundaries, scene, store, pipeline, paper, cli)
   loads no finite-element stack (dolfinx, ufl, basix, PETSc, SLEPc, gmsh, mpi4py) when imported, and evaluating an
   analytical claim or answering an analytical scene does not load it either;
-* the finite-element detection (`detect` and `eigen` of fem/axisymmetric and fem/shell) never reaches the impedance solver, so that it finds
-  bifurcations independently;
-* only fem/compat.py names what differs between dolfinx 0.5 and 0.9.
+* the finite-element detection (`detect` and `eigen` of fem/axisymmetric and fem/shell) never reaches the impedance
+  solver, so that it finds bifurcations independently;
+* only fem/compat.py names what differs between dolfinx 0.5 and 0.9;
+* the packages form layers (`LAYERS`): a module imports only its own package and lower layers, so the import
+  graph has no cycle, imports inside functions counted;
+* the project's own modules are imported at the top of a module, except the finite elements and the studies
+  (`LATE`), which the analytical layers load only when a scene asks for them;
+* no module is longer than `MAX_LINES`.
 
 The checks read the source with `ast`; a fixture shows once that a forbidden import added to a package is caught.
 """
@@ -25,13 +30,21 @@ HEAVY = ("dolfinx", "ufl", "basix", "ffcx", "petsc4py", "slepc4py", "gmsh", "mpi
 #: Everything but the finite elements and the studies made of them loads no FE stack.
 FE_PARTS = ("fem/", "studies/")
 DETECTION = ("fem/axisymmetric/detect.py", "fem/axisymmetric/eigen.py", "fem/shell/detect.py", "fem/shell/eigen.py")
-IMPEDANCE = ("reproduction.physics.impedance", "reproduction.physics.stability", "reproduction.physics.thresholds", "reproduction.physics.stroh",
-             "reproduction.physics.shooting", "reproduction.pipeline")
+IMPEDANCE = ("reproduction.physics.impedance", "reproduction.physics.stability", "reproduction.physics.thresholds",
+             "reproduction.physics.stroh", "reproduction.physics.shooting", "reproduction.pipeline")
 # Names that differ between dolfinx 0.5 and 0.9 (docs/debian13.md): element constructors, function spaces, a
 # Function's PETSc vector, JIT keywords, the lifting keyword, dofmap layouts.
 VERSION_SPECIFIC = {"VectorElement", "FiniteElement", "MixedElement", "FunctionSpace", "functionspace", "petsc_vec",
                     "jit_params", "jit_options", "form_compiler_params", "form_compiler_options", "mixed_element",
                     "basix_cell", "ufl_cell", "vector", "list", "dofmap"}
+
+
+#: The layers, lowest first: a module may import its own package and the layers below it.
+LAYERS = (("errors", "files", "progress", "version"), ("pool",), ("scene",), ("store",), ("physics", "continuation"),
+          ("boundaries", "fem"), ("studies",), ("pipeline",), ("paper",), ("cli",), ("__init__", "__main__"))
+#: Packages the lower layers may import late (inside a function): the optional finite-element stack.
+LATE = ("fem", "studies")
+MAX_LINES = 600
 
 
 def imports(path: Path, top_level_only: bool) -> set[str]:
@@ -108,6 +121,105 @@ def violations(package_root: Path) -> list[str]:
     return out
 
 
+def package_of(module: str) -> str:
+    """The top package of `reproduction.x.y...` ("x"), or "__init__" for `reproduction` itself."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def layer_of(package: str) -> int | None:
+    return next((k for k, layer in enumerate(LAYERS) if package in layer), None)
+
+
+def project_imports(package_root: Path, path: Path) -> list[tuple[str, int, bool]]:
+    """(module, line, inside a function) for every import of a `reproduction` module by a source file, each name
+    of a `from reproduction.x import y` resolved to the module `reproduction.x.y` where that is one."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    top = {id(node) for node in tree.body}
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [f"{node.module}.{a.name}" if module_file(package_root, f"{node.module}.{a.name}") else node.module
+                     for a in node.names]
+        else:
+            continue
+        for name in names:
+            if name.split(".")[0] == "reproduction":
+                found.append((_existing(package_root, name), node.lineno, id(node) not in top))
+    return found
+
+
+def _existing(package_root: Path, module: str) -> str:
+    while module.count(".") and module_file(package_root, module) is None:
+        module = module.rpartition(".")[0]
+    return module
+
+
+def module_name(package_root: Path, path: Path) -> str:
+    parts = list(path.relative_to(package_root).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan)."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while not component or component[-1] != v:
+                component.append(stack.pop())
+                on.discard(component[-1])
+            if len(component) > 1:
+                out.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def shape_violations(package_root: Path) -> list[str]:
+    """Breaches of the layering, the late-import rule, the module size and cycles in the import graph."""
+    pkg = package_root / "reproduction"
+    out, graph = [], {}
+    for path in sorted(pkg.rglob("*.py")):
+        name, module = path.relative_to(pkg).as_posix(), module_name(package_root, path)
+        own = package_of(module)
+        lines = len(path.read_text(encoding="utf-8").splitlines())
+        if lines > MAX_LINES:
+            out.append(f"{name} has {lines} lines: split it by concern (at most {MAX_LINES})")
+        if layer_of(own) is None:
+            out.append(f"{name}: package {own!r} is in no layer of LAYERS")
+            continue
+        for target, line, late in project_imports(package_root, path):
+            theirs = package_of(target)
+            if target != module:
+                graph.setdefault(module, set()).add(target)
+            if theirs == own:
+                if late:
+                    out.append(f"{name}:{line} imports {target} inside a function: import it at the top")
+                continue
+            if layer_of(theirs) is None or layer_of(theirs) >= layer_of(own):
+                if not (late and theirs in LATE and own not in LATE):
+                    out.append(f"{name}:{line} imports {target}: {own} may import only lower layers")
+            elif late and not (theirs in LATE and own not in LATE):
+                out.append(f"{name}:{line} imports {target} inside a function: import it at the top")
+    out += [f"import cycle: {' -> '.join(c)}" for c in cycles(graph)]
+    return out
+
+
 def _dolfinx_sense(node, name: str) -> bool:
     """Whether an attribute is the dolfinx one: `dofmap.list`, `X.dofmap` of a function space or geometry,
     `u.vector`, `ufl.FiniteElement` ...; plain words such as a list's `.list` elsewhere do not count."""
@@ -124,6 +236,29 @@ def _dolfinx_sense(node, name: str) -> bool:
 
 def test_the_project_keeps_the_contract():
     assert violations(ROOT) == []
+
+
+def test_the_project_keeps_its_shape():
+    assert shape_violations(ROOT) == []
+
+
+def test_a_breach_of_the_shape_is_caught(tmp_path):
+    """A late import within the analytical layers, an upward import, a cycle and a long module, each reported."""
+    import shutil
+
+    shutil.copytree(ROOT / "reproduction", tmp_path / "reproduction", ignore=shutil.ignore_patterns("__pycache__"))
+    assert shape_violations(tmp_path) == []
+    radial = tmp_path / "reproduction" / "physics" / "radial.py"
+    radial.write_text(radial.read_text() + "\n\ndef _late():\n    from reproduction.physics import stroh\n")
+    store = tmp_path / "reproduction" / "store.py"
+    store.write_text(store.read_text() + "\nfrom reproduction import pipeline\n")
+    stroh = tmp_path / "reproduction" / "physics" / "stroh.py"
+    stroh.write_text(stroh.read_text() + "\nfrom reproduction.physics import radial\n" + "\n" * MAX_LINES)
+    found = shape_violations(tmp_path)
+    assert any(v.startswith("physics/radial.py:") and "inside a function" in v for v in found)
+    assert any(v.startswith("store.py:") and "imports reproduction.pipeline" in v for v in found)
+    assert any(v.startswith("physics/stroh.py has") for v in found)
+    assert any(v.startswith("import cycle:") and "reproduction.physics.stroh" in v for v in found)
 
 
 def test_a_forbidden_import_is_caught(tmp_path):

@@ -12,8 +12,8 @@ The instabilities (`KINDS`), read on the scene's loading path:
 The operating point is the scene's value of the load stepped along the path (P̄ under pressure control, V̄ under
 voltage control).  With an operating load the instability is suppressed when its first bifurcation comes after
 that load; the boundary solves g_m(λ_i; p) = 0 together with L(λ_i; p) = L_op (L the control load; the "load"
-system of `reproduction.boundaries.trace`).  Without one (the load is 0) it is suppressed when the kind does not bifurcate
-on the path at all; the boundary is then where its last pair of roots meets and vanishes, g_m = ∂g_m/∂λ_i = 0
+system of `reproduction.boundaries.trace`).  Without one (the load is 0) it is suppressed when the kind does not
+bifurcate on the path at all; the boundary is then where its last pair of roots meets and vanishes, g_m = ∂g_m/∂λ_i = 0
 (the "turn" system: Fig. 7's t^e_c, where the necking interval closes).
 
 The boundary is bracketed by fresh searches stepping away from the scene's value, narrowed by bisection and
@@ -28,12 +28,12 @@ import math
 
 import numpy as np
 
-from reproduction.physics import stability
 from reproduction.boundaries import trace
 from reproduction.errors import ConvergenceError, InputError
-from reproduction.scene import Scene
+from reproduction.physics import stability
+from reproduction.scene import DESIGN_KINDS, Scene
 
-KINDS = ("necking", "wrinkling", "buckling")
+KINDS = DESIGN_KINDS
 #: Parameters a design may vary.
 VARIED = ("te", "td", "mu_ratio")
 #: First step away from the scene's value when bracketing (in the parameter's coordinate: ln for μ^e/μ^d), the
@@ -101,17 +101,22 @@ def _status(family, u, modes, load):
 
 def bracket(family: trace.Family, modes, load, u0: float, bounds=None):
     """Coordinates (u_in, u_out) close to the boundary: the instability present at u_in, absent at u_out, found by
-    steps of growing length away from u0 (both ways, the nearer boundary first) and bisection; with the state at
-    u_in.  InputError if the status does not change within the parameter's range."""
+    steps of growing length away from u0 (both ways, the nearer boundary first; a radius ratio's step beyond 1 looks
+    at the monolayer t = 1 instead) and bisection; with the state at u_in.  InputError if the status does not change
+    within the parameter's range."""
     lo, hi = bounds or trace.parameter_bounds(family.name)
-    inside = lambda u: lo < family.value(u) < hi or (family.name in ("te", "td") and family.value(u) == 1.0)
+    closed = family.name in ("te", "td") and hi >= 1.0            # t = 1, a monolayer, is a radius ratio too
+    inside = lambda u: lo < family.value(u) < hi or (closed and family.value(u) == 1.0)
     first = _status(family, u0, modes, load)
     if first is None:
         raise InputError(f"no loading path at {family.name} = {family.value(u0):g}")
-    step, tried = FIRST_STEP, []
+    edge = family.coordinate(1.0) if closed else math.inf
+    step, tried = FIRST_STEP, [family.value(u0)]
     for _ in range(MAX_STEPS):
         for u in (u0 - step, u0 + step):
-            if not inside(u):
+            if u0 < edge < u and 1.0 not in tried:
+                u = edge                   # a step beyond t = 1 looks at the monolayer itself, once
+            if not inside(u) or (u == edge and 1.0 in tried):
                 continue
             other = _status(family, u, modes, load)
             tried.append(family.value(u))

@@ -7,7 +7,7 @@
     of delta A.  `imperfect_branches` runs both signs.
 
 (b) Switching at the bifurcation point itself.  The crossing of an eigenvalue of J flagged on a branch is
-    located to `tol` in arclength (`continuation.locate_zero`: on the crossing eigenvalue, each evaluation a
+    located to `tol` in arclength (`events.locate_zero`: on the crossing eigenvalue, each evaluation a
     corrected point on the branch; a run with a detection `Event` locates it as it goes), the null vector phi
     of J there is taken from the problem (`null_vector(x, p)`, the eigenvector of the eigenvalue nearest zero),
     and a new continuation starts from (x_c + ds phi, p_c) with the corrector on the hyperplane orthogonal to
@@ -24,14 +24,18 @@ from typing import Callable
 
 import numpy as np
 
+from reproduction.continuation.arclength import pseudo_arclength
 from reproduction.continuation.branch import Branch
-from reproduction.continuation import (Result, Settings, bordered_newton, locate_zero, pseudo_arclength,
-                                       unit_vector)
+from reproduction.continuation.corrector import bordered_newton
+from reproduction.continuation.events import locate_zero
+from reproduction.continuation.problem import unit_vector
+from reproduction.continuation.result import Result
+from reproduction.continuation.settings import Settings
 from reproduction.errors import ConvergenceError, InputError
 
 
 @dataclass(frozen=True)
-class CriticalPoint:
+class BranchPoint:
     """A located zero of an eigenvalue of J on a branch: state, parameter, arclength from the bracket start."""
 
     x: np.ndarray
@@ -41,7 +45,7 @@ class CriticalPoint:
     index: int  # which of the tracked eigenvalues (ascending) crossed
 
 
-def locate_crossing(problem, branch: Branch, index: int, settings: Settings, tol: float = 1e-6) -> CriticalPoint:
+def locate_crossing(problem, branch: Branch, index: int, settings: Settings, tol: float = 1e-6) -> BranchPoint:
     """Locate the eigenvalue zero bracketed by points index-1 and index of `branch` to `tol` in arclength."""
     if not 1 <= index < len(branch):
         raise InputError(f"locate_crossing: point {index} has no predecessor on a branch of {len(branch)} points")
@@ -58,13 +62,13 @@ def locate_crossing(problem, branch: Branch, index: int, settings: Settings, tol
     x, p, sigma, lam, _ = locate_zero(problem, (x0, p0), (x1, p1),
                                    lambda x, p: float(np.sort(problem.eigenvalues(x, p))[k]), settings, tol,
                                    (float(e0[k]), float(e1[k])))
-    return CriticalPoint(x, p, sigma, lam, k)
+    return BranchPoint(x, p, sigma, lam, k)
 
 
-def first_step(problem, critical: CriticalPoint, sign: int, settings: Settings):
-    """(x0, p0, direction) of the first point off a located critical point along sign * phi (phi =
+def first_step(problem, critical: BranchPoint, sign: int, settings: Settings):
+    """(x0, p0, direction) of the first point off a located branch point along sign * phi (phi =
     problem.null_vector): corrected on the hyperplane orthogonal to (phi, 0) at distance settings.ds (halved until
-    the corrector converges), with the unit secant from the critical point as the direction to go on."""
+    the corrector converges), with the unit secant from the branch point as the direction to go on."""
     if not hasattr(problem, "null_vector"):
         raise InputError("switching: the problem gives no null vector")
     phi = np.asarray(problem.null_vector(critical.x, critical.p), dtype=float)
@@ -82,9 +86,9 @@ def first_step(problem, critical: CriticalPoint, sign: int, settings: Settings):
     return corr.x, corr.p, unit_vector(problem, settings, corr.x - critical.x, corr.p - critical.p)
 
 
-def switch_at(problem, critical: CriticalPoint, settings: Settings, branches: dict[int, Branch] | None = None,
+def switch_at(problem, critical: BranchPoint, settings: Settings, branches: dict[int, Branch] | None = None,
               signs: tuple[int, ...] = (1, -1), **run) -> dict[int, Result]:
-    """Follow the bifurcated branch from a located critical point along +-phi (`first_step`, then
+    """Follow the bifurcated branch from a located branch point along +-phi (`first_step`, then
     pseudo-arclength).  `branches`: {sign: Branch} to grow (one that already holds points is resumed from them);
     new in-memory branches by default.  Returns {sign: Result}.  `run` goes to `pseudo_arclength` (stop, label,
     watch, quiet)."""

@@ -17,9 +17,8 @@ import math
 import time
 from dataclasses import dataclass, field
 
-from petsc4py import PETSc
-
 import dolfinx.fem.petsc
+from petsc4py import PETSc
 
 from reproduction.errors import ConvergenceError
 from reproduction.fem import compat

@@ -10,8 +10,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from reproduction.scene import (PAPER_MODES, Geometry, Loading, Material, PostbucklingSettings, Scene,
-                                StabilitySettings, FemSettings)
+from reproduction.physics import radial
+from reproduction.scene import (
+    PAPER_MODES,
+    FemSettings,
+    Geometry,
+    Loading,
+    Material,
+    PostbucklingSettings,
+    Scene,
+    StabilitySettings,
+    TraceSettings,
+    span_text,
+)
 
 #: The modes beyond the paper's 1..11 that the project checks (searched before the 1..11 threshold only).
 MORE_MODES = tuple(range(12, 61))
@@ -72,7 +83,7 @@ def pressure_controlled_bilayer(te: float, electrical: str = "grounded-interface
                  name=name or f"bilayer t^e={te:g} V=0.3 {electrical}")
 
 
-# --- Section 5: finite elements (t^d = 0.9, mu^e/mu^d = 10, V̄ = 0.3) ---------------------------------------------------
+# --- Section 5: finite elements (t^d = 0.9, mu^e/mu^d = 10, V̄ = 0.3) --------------------------------------------------
 #: Section 5.3: "a perturbation of amplitude delta A = +-1e-5 R_o".
 DELTA_A = 1e-5
 #: The -delta A limit points of t^e = 0.9 fitted by Koiter's law (the zero-imperfection threshold of the model).
@@ -115,7 +126,7 @@ def coated_extension(mesh: str) -> Scene:
                  asks=("fem",), fem=FemSettings(mesh=mesh), name=f"t^e=0.95 extension, perfect mesh {mesh}")
 
 
-# --- traced phase boundaries (reproduction.boundaries.trace): Figs. 4, 6, 7 ---------------------------------------------------
+# --- traced phase boundaries (reproduction.boundaries.trace): Figs. 4, 6, 7 -------------------------------------------
 #: The walls where the claims read Fig. 4 and Fig. 6 by fresh searches (Fig. 4 also draws them on its traced curves).
 FIG4_SAMPLES = (0.3, 0.36, 0.4, 0.44, 0.45, 0.46, 0.55, 0.6, 0.65, 0.69, 0.75, 0.8, 0.85, 0.9, 0.95, 0.99)
 FIG6_SAMPLES = (0.3, 0.5, 0.7, 0.9, 0.98)
@@ -134,44 +145,43 @@ FIG6_SNAP_BEYOND = (0.7, 0.9, 0.98)
 def low_voltage_snap(td: float, stability: StabilitySettings = THRESHOLDS) -> Scene:
     """The DE monolayer at V̄ = 0.1 in extension cut at its snap target (modes 1..11, and 12..60 by default): "no
     bifurcation occurs during the snap-through process" (Sec. 4.2.2) is the absence of any threshold on it."""
-    from reproduction.physics import radial
-
     _, target = radial.snap_through(0.1, Geometry(td, 1.0), GENT)
     return de_monolayer(td, 0.1, "extension", stability).replace(
         loading={"lambda_range": (0.5, target)}, name=f"DE monolayer t^d={td:g} V=0.1 up to the snap target")
 
 
+def _traced(scene: Scene, stability: dict | None = None, **settings) -> Scene:
+    """The scene asking "trace" with these [trace] settings (and stability settings changed)."""
+    return scene.replace(asks=("trace",), stability=stability or {}, trace=TraceSettings(**settings))
+
+
 def traces(figure: str) -> dict:
-    """{key: (what, scene, arguments)} of the traced computations of a figure (`reproduction.boundaries.trace.stored`)."""
+    """{key: scene} of the traced computations of a figure: scenes that ask "trace" (`[trace]`, docs/scenes.md)."""
     if figure == "fig04":
-        scene = elastic_monolayer(FIG4_RANGE[0], asks=("stability",), name="fig04 traced in t^e")
-        return {"paper": ("marginal", scene, dict(side="compression", name="te", a=FIG4_RANGE[0], b=FIG4_RANGE[1],
-                                                  modes=list(PAPER_MODES), beyond=list(MORE_MODES),
-                                                  follow_beyond=False)),
-                "thin": ("marginal", scene, dict(side="compression", name="te", a=FIG4_THIN[0], b=FIG4_THIN[1],
-                                                 modes=list(FIG4_THIN_MODES), beyond=list(range(41, 61))))}
+        scene = elastic_monolayer(FIG4_RANGE[0], name="fig04 traced in t^e")
+        return {"paper": _traced(scene, over=span_text("te", *FIG4_RANGE), curves=("marginal",), follow_beyond=False),
+                "thin": _traced(scene, {"modes": FIG4_THIN_MODES, "beyond": tuple(range(41, 61))},
+                                over=span_text("te", *FIG4_THIN), curves=("marginal",))}
     if figure == "fig06":
-        span = dict(name="td", a=FIG6_RANGE[0], b=FIG6_RANGE[1], at=list(FIG6_TD))
         out = {}
         for V in FIG6_VOLTAGES:
             scene = de_monolayer(FIG6_RANGE[0], V, name=f"fig06 V={V:g} traced in t^d")
-            out[(V, "compression")] = ("marginal", scene, dict(side="compression", **span, modes=list(PAPER_MODES),
-                                                               beyond=list(MORE_MODES), follow_beyond=False))
-            out[(V, "extension")] = ("marginal", scene, dict(side="extension", **span, modes=[1],
-                                                             beyond=list(PAPER_MODES[1:]), follow_beyond=False,
-                                                             checks=2))
-            out[(V, "snap")] = ("limit_curves", scene, dict(side="extension", **span))
+            span = dict(over=span_text("td", *FIG6_RANGE), at=FIG6_TD)
+            out[(V, "compression")] = _traced(scene, side="compression", curves=("marginal",), follow_beyond=False,
+                                              **span)
+            out[(V, "extension")] = _traced(scene, {"modes": (1,), "beyond": PAPER_MODES[1:]}, side="extension",
+                                            curves=("marginal",), follow_beyond=False, checks=2, **span)
+            out[(V, "snap")] = _traced(scene, side="extension", curves=("folds",), **span)
         return out
     if figure == "fig07":
-        at = [10.0 ** x for x in FIG7_LOG_MU] + [1.0]
-        return {P: ("turn_curve", voltage_controlled_bilayer(FIG7_TE_BRACKET[0], P, "passive-coating",
-                                                             mu_ratio=FIG7_MU_RANGE[0],
-                                                             name=f"fig07 t^e_c P={P:g} traced in mu^e/mu^d"),
-                    dict(side="extension", name="te", m=1, q="mu_ratio", qa=FIG7_MU_RANGE[0], qb=FIG7_MU_RANGE[1],
-                         bracket=FIG7_TE_BRACKET, at=at))
+        at = tuple(10.0 ** x for x in FIG7_LOG_MU) + (1.0,)
+        return {P: _traced(voltage_controlled_bilayer(FIG7_TE_BRACKET[0], P, "passive-coating",
+                                                      mu_ratio=FIG7_MU_RANGE[0],
+                                                      name=f"fig07 t^e_c P={P:g} traced in mu^e/mu^d"),
+                           over=span_text("te", *FIG7_TE_BRACKET), curves=("turn",),
+                           along=span_text("mu_ratio", *FIG7_MU_RANGE), mode=1, at=at)
                 for P in FIG7_PRESSURES}
     return {}
-
 
 FIGURES = {
     "fig03": lambda mesh="coarse": [elastic_monolayer(te, name=f"fig03 t^e={te:g}") for te in FIG3_WALLS],

@@ -19,7 +19,7 @@ the balloon jumps at the held loads to the target, the equilibrium at the same l
 * when the first bifurcation (m >= 1, the stability ask) comes before the snap-through, the spherical path ends
   there: "breakdown before bifurcation" if breakdown comes first, else "bifurcation".
 
-Each type is an interval of Ē_B0 bounded by the largest margin over a part of the path: `thresholds` finds
+Each type is an interval of Ē_B0 bounded by the largest margin over a part of the path: `breakdown_limits` finds
 those once per path and `classify` compares Ē_B0 with them, so a phase diagram over Ē_B0 costs one path.
 """
 
@@ -32,8 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from reproduction.physics import controls, radial
 from reproduction.errors import InputError
+from reproduction.physics import controls, radial
 from reproduction.scene import Geometry, Loading, Material
 
 TYPES = ("I", "II", "III", "locking", "none", "breakdown before bifurcation", "bifurcation")
@@ -91,7 +91,7 @@ def _first_crossing(f, a: float, b: float, level: float) -> float | None:
 
 
 @dataclass(frozen=True)
-class Thresholds:
+class BreakdownLimits:
     """The critical Ē_B0 of a path: `before_snap`, the largest margin between the start and the snap-through (the
     whole path without one); `over_jump`, the largest margin of the states of the jump (NaN without a snap);
     `before_bifurcation`, the largest margin up to the first bifurcation when it precedes the snap (else NaN).
@@ -124,9 +124,9 @@ def snap_through(path, loading: Loading, geometry: Geometry, material: Material,
     return snap, controls.snap_target(snap["lambda_i"], loading, geometry, material, direction, n)
 
 
-def thresholds(path, loading: Loading, geometry: Geometry, material: Material, bifurcation: dict | None = None,
-               n: int = radial.DEFAULT_QUADRATURE) -> Thresholds:
-    """The critical breakdown fields of a path (`Thresholds`); `bifurcation`: the path's first bifurcation
+def breakdown_limits(path, loading: Loading, geometry: Geometry, material: Material, bifurcation: dict | None = None,
+                     n: int = radial.DEFAULT_QUADRATURE) -> BreakdownLimits:
+    """The critical breakdown fields of a path (`BreakdownLimits`); `bifurcation`: the path's first bifurcation
     ({m, lambda_i, ...} from the stability ask) or None."""
     f = lambda lam: margin(lam, loading, geometry, material, n)
     snap, target = snap_through(path, loading, geometry, material, n)
@@ -140,10 +140,10 @@ def thresholds(path, loading: Loading, geometry: Geometry, material: Material, b
     before_bifurcation = math.nan
     if bifurcation is not None and abs(bifurcation["lambda_i"] - path.start) < abs(end - path.start):
         before_bifurcation = _largest(f, path.start, bifurcation["lambda_i"])[0]
-    return Thresholds(before_snap, over_jump, before_bifurcation, snap, target, bifurcation)
+    return BreakdownLimits(before_snap, over_jump, before_bifurcation, snap, target, bifurcation)
 
 
-def classify(found: Thresholds, E_B0: float) -> str:
+def classify(found: BreakdownLimits, E_B0: float) -> str:
     """The failure type (`TYPES`) of a path with these thresholds at the breakdown field Ē_B0."""
     if not math.isnan(found.before_bifurcation):
         return "breakdown before bifurcation" if E_B0 <= found.before_bifurcation else "bifurcation"
@@ -171,11 +171,11 @@ def failure(path, loading: Loading, geometry: Geometry, material: Material, bifu
     """How the path fails at the scene's breakdown field: {type, lambda_i, P, V, Q, E} of the state where the
     spherical path ends (the breakdown, or for "II" the snap-through whose jump breaks down, for "bifurcation"
     the bifurcation; None where it does not end), with Ē_B there, the snap-through, the bifurcation and the
-    critical fields (`Thresholds.to_dict`)."""
+    critical fields (`BreakdownLimits.to_dict`)."""
     if loading.breakdown is None:
         raise InputError("a failure type needs a breakdown field (loading.breakdown)")
     E_B0, k = loading.breakdown, loading.breakdown_exponent
-    found = thresholds(path, loading, geometry, material, bifurcation, n)
+    found = breakdown_limits(path, loading, geometry, material, bifurcation, n)
     kind = classify(found, E_B0)
     f = lambda lam: margin(lam, loading, geometry, material, n)
     where, reason = None, None
@@ -198,7 +198,8 @@ def failure(path, loading: Loading, geometry: Geometry, material: Material, bifu
              else controls.state_at(where, loading, geometry, material, n))
     out = {"type": kind, **{key: state[key] for key in ("lambda_i", "P", "V", "Q", "E")},
            "E_B": None if where is None else float(breakdown_field(where, E_B0, k)),
-           "snap": None if found.snap is None else {"lambda_i": found.snap["lambda_i"], "target_lambda_i": found.target},
+           "snap": (None if found.snap is None
+                    else {"lambda_i": found.snap["lambda_i"], "target_lambda_i": found.target}),
            "bifurcation": bifurcation, "critical_breakdown": found.to_dict()}
     if reason is not None:
         out["reason"] = reason

@@ -22,15 +22,14 @@ of the stepped load: the independent check of the derivation (tests/test_control
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import dataclasses
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
-from reproduction.physics import radial, stability, stroh
 from reproduction.errors import InputError
+from reproduction.physics import radial, stability, stroh
 from reproduction.scene import ELECTRICAL_CONTROLS, MECHANICAL_CONTROLS, Geometry, Loading, Material
 
 #: The paper's loadings: stepped P̄ at fixed V̄, stepped V̄ at fixed P̄ (`stability.loading_path` builds them).
@@ -240,7 +239,8 @@ def loading_path(loading: Loading, geometry: Geometry, material: Material, side:
     if is_paper_control(loading):
         return stability.loading_path(geometry, material, loading.control, loading.fixed, side, lambda_range, n)
     if side not in loading.sides:
-        raise InputError(f"a {loading.control}-controlled path runs on the side(s) {', '.join(loading.sides)}, not {side}")
+        raise InputError(f"a {loading.control}-controlled path runs on the side(s) {', '.join(loading.sides)}, "
+                         f"not {side}")
     lo, hi = stability.path_window(geometry, material, lambda_range)
     margin = stability.END_MARGIN
     if loading.control in ELECTRICAL_CONTROLS:
@@ -275,6 +275,12 @@ def inner_impedance_m0(P: float, r_i: float, mechanical: str, reservoir: float =
         return -2.0 * P
     v = r_i**3
     return P * (3.0 * v / (v + reservoir) - 2.0)
+
+
+def scene_path(scene, side: str):
+    """The scene's loading path on one side, whatever its control (`loading_path` with the scene's parts)."""
+    ld = scene.loading
+    return loading_path(ld, scene.geometry, scene.material, side, ld.lambda_range, scene.numerics.quadrature_points)
 
 
 def m0_terms(state: radial.RadialState, n: int = radial.DEFAULT_QUADRATURE) -> tuple[float, float, float, float]:

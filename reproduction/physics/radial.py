@@ -137,6 +137,12 @@ def charge_terms(lambda_i, geometry: Geometry, material: Material, n: int = DEFA
     return P_mech, c / charge_per_voltage(np.asarray(lambda_i), geometry) ** 2
 
 
+def stretch_window(scene) -> tuple[float, float]:
+    """The open interval of lambda_i of a scene's curves and paths: the material's range (`stretch_range`), within
+    the scene's `loading.lambda_range`."""
+    return stretch_range(scene.geometry, scene.material, scene.loading.lambda_range)
+
+
 def stretch_range(geometry: Geometry, material: Material, lambda_range=None) -> tuple[float, float]:
     """Open interval of lambda_i the materials allow (Gent locking of the most strained fibre of each layer),
     within `lambda_range` if given (a scene's bounds; InputError if nothing is left)."""
@@ -153,7 +159,8 @@ def stretch_range(geometry: Geometry, material: Material, lambda_range=None) -> 
         lo, hi = max(lo, lo_d), min(hi, hi_d)
     if geometry.has_elastic_layer:
         # The elastic layer's most strained fibre is at R_m: map its limits on lambda_m back to lambda_i.
-        to_inner = lambda lam_m: (1.0 + (lam_m**3 - 1.0) / geometry.td**3) ** (1.0 / 3.0) if lam_m**3 - 1.0 > -geometry.td**3 else 0.0
+        to_inner = lambda lam_m: ((1.0 + (lam_m**3 - 1.0) / geometry.td**3) ** (1.0 / 3.0)
+                                  if lam_m**3 - 1.0 > -geometry.td**3 else 0.0)
         lo_e, hi_e = gent_stretch_limits(material.Ge)
         lo, hi = max(lo, to_inner(lo_e)), min(hi, to_inner(hi_e))
     return lo, hi

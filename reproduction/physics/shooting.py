@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from reproduction.physics import stroh
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.physics import stroh
 from reproduction.physics.impedance import index_sets, translation_complement, wall_states
 from reproduction.physics.radial import RadialState
 

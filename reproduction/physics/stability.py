@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reproduction.physics import impedance, radial
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.physics import impedance, radial
 from reproduction.scene import Geometry, Material
 
 #: Grid used to bracket the first root of each mode: at least SCAN_POINTS points per path and a spacing in λ_i

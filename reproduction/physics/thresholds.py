@@ -1,6 +1,6 @@
 """What Section 4 needs from the impedance solver beyond single thresholds: the first bifurcation over the modes
-the paper did not search, and the necking margin and critical coating of Fig. 7.  (Mode shapes:
-`impedance.mode_shape`.)
+the paper did not search, and the necking margin of Fig. 7.  (Mode shapes:
+`impedance.mode_shape`; the critical coating: `reproduction.boundaries.codim2.critical_coating`.)
 
 Higher modes: the paper searches m = 1..11.  `first_over_more_modes` checks whether a mode beyond those bifurcates
 before the threshold found with them, by searching each further mode on the part of the path between its start
@@ -9,7 +9,7 @@ and that threshold.
 Necking (Fig. 7, right): along the voltage-controlled path at fixed P̄ the m = 1 bifurcation function F changes
 sign at the necking thresholds; as the coating thickens the two roots (onset and end of necking) approach and
 merge.  `necking_margin` is the largest F along the path (positive exactly when necking occurs: F < 0 on the stable
-part of the path), and `critical_coating` finds the critical t^e where it vanishes: where the two roots meet.
+part of the path); it vanishes at the critical t^e, where the two roots meet.
 """
 
 from __future__ import annotations
@@ -20,7 +20,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from reproduction.physics import impedance, stability
-from reproduction.errors import InputError
 from reproduction.scene import PAPER_GENT, PAPER_MODES, Geometry, Material
 
 
@@ -98,24 +97,3 @@ def necking_margin(te: float, td: float, mu_ratio: float, P: float, electrical: 
     best = minimize_scalar(lambda x: -F(x)[0] / scale, bounds=(grid[k - 1], grid[min(k + 1, samples - 1)]),
                            method="bounded", options={"xatol": 1e-7})
     return float(max(values[k], -best.fun))
-
-
-def critical_coating(td: float, mu_ratio: float, P: float, electrical: str, bracket=(0.9, 0.9995),
-                     xtol: float = 1e-4, gent: float = PAPER_GENT) -> float:
-    """The t^e in `bracket` at which necking appears (necking_margin = 0); NaN if the margin keeps one sign.
-
-    The margin vanishes where the two m = 1 roots along the voltage-controlled path meet: the turn g = ∂g/∂λ_i = 0
-    of `reproduction.boundaries.trace`, located by a bisection on whether m = 1 bifurcates (to 1e-3 of the bracket) and
-    solved by Newton's method to rounding, well within `xtol`."""
-    from reproduction.boundaries import trace
-    from reproduction.scene import Loading, Scene, StabilitySettings
-
-    scene = Scene(Geometry(td, bracket[0]), Material(mu_ratio=mu_ratio, Gd=gent, Ge=gent),
-                  Loading(control="V", P=P, side="extension"), asks=("stability",),
-                  stability=StabilitySettings(modes=(1,), electrical=electrical))
-    family = trace.Family(scene, "extension", "te")
-    try:
-        te, _ = trace.locate_turn(family, 1, bracket[0], bracket[1], shrink=min(1e-3, xtol))
-    except InputError:
-        return float("nan")
-    return float(te)

@@ -8,7 +8,7 @@
 * "stability": per side of the loading path, the first bifurcation of every mode and the threshold (Section 3,
   the surface impedance matrix method; `reproduction.physics.stability`, `reproduction.physics.thresholds`);
 * "fem": per side, the bifurcations and folds of the finite-element fundamental branch found by SLEPc alone
-  (Section 5; `reproduction.fem.axisymmetric.detect`, imported only here and only when asked);
+  (Section 5; `reproduction.fem.detection`, imported only when asked);
 * "postbuckling": per side, the post-buckling branches of Section 5.3 (`reproduction.studies.postbuckling`), from
   the stability threshold of the same scene;
 * "which_branch": per side, which branch the 3D balloon takes at its first (2m+1)-fold threshold: the paths of
@@ -16,34 +16,37 @@
   `scene.which_branch`);
 * "physics": always: the layers and fields present and the solvers that ran.
 
+An ask named like a module (stability, fem, postbuckling, which_branch, physics) is answered by `<ask>_answer`.
+
 No electric unknowns exist without a voltage or a DE layer (the radial solution has Q = 0, the impedance method
 the mechanical Stroh system, the finite elements no potential), no elastic layer at t^e = 1, and dolfinx is
 never imported unless "fem", "postbuckling" or "which_branch" is asked.
 
 Every answer is plain data (JSON); bulky columns (`BULKY`: the loading curve, branch points) go to CSV files and
 are left out of the printed answer.  `run_many` answers a list of scenes, batching their stability searches
-(walls of one kind share one vectorised impedance integration) over a process pool.
+(walls of one kind share one vectorised impedance integration) over the process pool (`reproduction.pool`).
 """
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import os
 import re
-import signal
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
-from typing import Any, Callable, Iterable
+from typing import Any, Iterable
 
 import numpy as np
 
-from reproduction.physics import breakdown, controls, radial
+from reproduction import pool
+from reproduction.boundaries import codim2
 from reproduction.errors import InputError
+from reproduction.physics import breakdown, controls, stability, thresholds
+from reproduction.physics.radial import stretch_window
+from reproduction.pipeline import boundary_asks
 from reproduction.progress import Progress
-from reproduction.scene import Scene
+from reproduction.scene import PAPER_GENT, Scene
 from reproduction.store import Store, label_of, plain
 
 #: Keys of an answer that hold bulk data: written to CSV, left out of the printed JSON.
@@ -51,12 +54,17 @@ BULKY = ("curve", "points")
 
 
 # --- what is present ------------------------------------------------------------------------------------
-def physics(scene: Scene) -> dict:
+def physics_answer(scene: Scene) -> dict:
     """The layers and fields present, and the solvers that the asks run (nothing else is computed)."""
     asks = set(scene.asks)
-    solvers = ["radial"] if asks & {"fundamental", "limit_points", "stability", "postbuckling"} else []
-    if asks & {"stability", "postbuckling"}:
+    traced = {"trace", "design"}
+    solvers = ["radial"] if asks & {"fundamental", "limit_points", "stability", "postbuckling", *traced} else []
+    if asks & {"stability", "postbuckling", *traced}:
         solvers.append("impedance")
+    if "trace" in asks:
+        solvers.append("roots continued in a parameter")
+    if "design" in asks:
+        solvers.append("root-finding in a parameter")
     if asks & {"fem", "postbuckling", "which_branch"}:
         solvers.append("finite elements (dolfinx)")
     if asks & {"fem", "which_branch"}:
@@ -71,11 +79,6 @@ def physics(scene: Scene) -> dict:
 
 
 # --- the radially symmetric solution --------------------------------------------------------------------
-def stretch_window(scene: Scene) -> tuple[float, float]:
-    """The open interval of λ_i of the curves: the material's range, within `loading.lambda_range`."""
-    return radial.stretch_range(scene.geometry, scene.material, scene.loading.lambda_range)
-
-
 def loading_curve(scene: Scene) -> dict:
     """The states of the loading's path over the stretch window (`controls.states`): P̄(λ_i) at fixed V̄ (control
     P), V̄(λ_i) at fixed P̄ (control V), and so on for the charge, gas and volume controls, with Q̄ and the field
@@ -102,7 +105,7 @@ def failures(scene: Scene) -> dict:
     """{side: failure} of the scene's loading paths at its breakdown field, from the radial solution alone
     (`breakdown.failure` without bifurcations; the stability answer's failure includes them)."""
     g, mat, ld, q = scene.geometry, scene.material, scene.loading, scene.numerics.quadrature_points
-    return {side: breakdown.failure(loading_path(scene, side), ld, g, mat, n=q) for side in ld.sides}
+    return {side: breakdown.failure(controls.scene_path(scene, side), ld, g, mat, n=q) for side in ld.sides}
 
 
 def fundamental(scene: Scene) -> dict:
@@ -167,13 +170,6 @@ def stability_parts(scene: Scene, side: str) -> dict:
             "quadrature": scene.numerics.quadrature_points}
 
 
-def loading_path(scene: Scene, side: str):
-    """The scene's loading path on one side, whatever its control (`controls.loading_path`)."""
-    ld = scene.loading
-    return controls.loading_path(ld, scene.geometry, scene.material, side, ld.lambda_range,
-                                 scene.numerics.quadrature_points)
-
-
 def _point(p) -> dict | None:
     if p is None:
         return None
@@ -183,11 +179,9 @@ def _point(p) -> dict | None:
 def _stability_batch(job) -> list[dict]:
     """The stability answers of one batch of (scene, side) of one kind of wall (a pool task); `job` is (items,
     label), a label asking for a progress line per mode (the ETA weighted by the cost of each mode, ∝ m)."""
-    from reproduction.physics import stability, thresholds
-
     items, label = job
     st = items[0][0].stability
-    paths = [loading_path(scene, side) for scene, side in items]
+    paths = [controls.scene_path(scene, side) for scene, side in items]
     cost = lambda m: max(float(m), 2.0)
     bar = Progress(len(st.modes), label, work=sum(cost(m) for m in st.modes)) if label else None
     found = thresholds.thresholds(paths, st.modes, st.beyond, st.electrical, st.scan_points, st.xtol,
@@ -196,12 +190,12 @@ def _stability_batch(job) -> list[dict]:
     if bar is not None:
         bar.__exit__()
     out = []
-    for j, ((scene, side), path) in enumerate(zip(items, paths)):
-        modes = [_point(stability.critical_point(path, m, float(found.table[j, k]))) for k, m in enumerate(st.modes)]
+    for j, path in enumerate(paths):
+        by_mode = [_point(stability.critical_point(path, m, float(found.table[j, k]))) for k, m in enumerate(st.modes)]
         first, in_modes = found.first[j], found.in_modes[j]
         surface = stability.surface_threshold(path, st.scan_points, st.xtol)
         answer = {"control": path.control, "fixed": path.fixed, "side": path.side, "start": path.start,
-                  "end": path.end, "electrical": st.electrical, "modes": modes, "critical": _point(first),
+                  "end": path.end, "electrical": st.electrical, "modes": by_mode, "critical": _point(first),
                   "critical_in_modes": _point(in_modes),
                   # m -> ∞ (inner-face half-space); when the critical mode is the largest searched, modes beyond it
                   # come earlier, down to this limit
@@ -247,12 +241,12 @@ def stability_answers(pairs: list[tuple[Scene, str]], store: Store, workers: int
             answers[k] = store.put("stability", stability_parts(scene, side), answer, label_of(scene, side))
 
     per_mode = f"{label} modes" if len(jobs) == 1 and not quiet else ""  # one batch: how far its modes have got
-    parallel_map(_stability_batch, [([pairs[k] for k in job], per_mode) for job in jobs], workers, label,
-                 notes=[f"{len(job)} path(s)" for job in jobs], on_result=keep, quiet=quiet)
+    pool.parallel_map(_stability_batch, [([pairs[k] for k in job], per_mode) for job in jobs], workers, label,
+                      notes=[f"{len(job)} path(s)" for job in jobs], on_result=keep, quiet=quiet)
     return [answers[k] for k in range(len(pairs))]
 
 
-def stability(scene: Scene, store: Store | None = None, quiet: bool = False) -> dict:
+def stability_answer(scene: Scene, store: Store | None = None, quiet: bool = False) -> dict:
     """{side: answer} on each side of the scene's loading (the keys of the `critical` command)."""
     store = store or Store(None)
     sides = scene.loading.sides
@@ -267,7 +261,7 @@ def ended_at_breakdown(scene: Scene, side: str, answer: dict) -> dict:
     with the first bifurcation of the whole path), the end moved to the breakdown, and the bifurcations beyond it
     no longer on the path (they stay in failure["bifurcation"] when the type says breakdown came first)."""
     g, mat, ld, q = scene.geometry, scene.material, scene.loading, scene.numerics.quadrature_points
-    path = loading_path(scene, side)
+    path = controls.scene_path(scene, side)
     out = {**answer, "failure": breakdown.failure(path, ld, g, mat, answer["critical"], q)}
     end = breakdown.ended(path, ld, q).end
     beyond = lambda point: (point is not None and point["lambda_i"] is not None
@@ -291,65 +285,34 @@ def critical_of(scene: Scene, side: str, store: Store | None = None, quiet: bool
     return answer["critical"]
 
 
-def mode_shape(scene: Scene, side: str, point: dict):
-    """The impedance method's mode shape at a critical point {m, lambda_i} of the scene's path on `side`
-    (`impedance.ModeShape`; a cheap reconstruction, not stored)."""
-    from reproduction.physics import impedance
-
-    path = loading_path(scene, side)
-    return impedance.mode_shape(path.states(np.array([point["lambda_i"]])), point["m"], scene.stability.electrical)
-
-
 def critical_coating(td: float, mu_ratio: float, P: float, electrical: str, store: Store | None = None,
                      gent: float | None = None, xtol: float = 1e-5) -> float | None:
-    """The critical t^e_c of Fig. 7's phase diagram (`thresholds.critical_coating`: where the largest m = 1
+    """The critical t^e_c of Fig. 7's phase diagram (`codim2.critical_coating`: where the largest m = 1
     bifurcation function along the voltage-controlled path at P̄ changes sign), through the store; None where the
     margin keeps one sign over the bracket (no critical coating)."""
-    from reproduction.physics import thresholds
-    from reproduction.scene import PAPER_GENT
-
     gent = PAPER_GENT if gent is None else gent
     parts = {"td": td, "mu_ratio": mu_ratio, "P": P, "electrical": electrical, "gent": gent, "xtol": xtol}
-    return (store or Store(None)).memo("critical-coating", parts, lambda: thresholds.critical_coating(
+    return (store or Store(None)).memo("critical-coating", parts, lambda: codim2.critical_coating(
         td, mu_ratio, P, electrical, gent=gent, xtol=xtol), f"td{td:g}-mu{mu_ratio:g}-P{P:g}-{electrical}")
 
 
 # --- finite elements --------------------------------------------------------------------------------------
-def fem_parts(scene: Scene, side: str) -> dict:
-    ld = scene.loading
-    return {"geometry": scene.part("geometry")["geometry"], "material": scene.part("material")["material"],
-            "path": {"control": ld.control, "fixed": ld.fixed, "side": side, "lambda_range": ld.lambda_range,
-                     **({"reservoir": ld.reservoir} if ld.control == "gas" else {})},
-            "fem": scene.part("fem")["fem"]}
-
-
-def fem(scene: Scene, store: Store | None = None, log=None, xdmf: str | None = None) -> dict:
+def fem_answer(scene: Scene, store: Store | None = None, log=None, xdmf: str | None = None) -> dict:
     """{side: answer} of the finite-element detection (the keys of the `detect` command): the axisymmetric model
-    (`fem.detect`) or, with `fem.model = "3d"`, the whole shell (`fem.detect3d`, with the multiplicity and the
-    degree m of each crossing)."""
-    if scene.fem.model == "3d":
-        from reproduction.fem.shell import detect
-        kind = "fem3d"
-    else:
-        from reproduction.fem.axisymmetric import detect
-        kind = "fem"
-    store = store or Store(None)
-    out = {}
-    for side in scene.loading.sides:
-        if xdmf is not None:  # an output file is a side effect the store cannot replay
-            out[side] = plain(detect.detect(scene, side, log=log, xdmf=xdmf))
-        else:
-            out[side] = store.memo(kind, fem_parts(scene, side), lambda s=side: detect.detect(scene, s, log=log),
-                                   label_of(scene, side))
-    return out
+    or, with `fem.model = "3d"`, the whole shell (`reproduction.fem.detection`)."""
+    from reproduction.fem import detection
+
+    return detection.detections(scene, store or Store(None), log=log, xdmf=xdmf)
 
 
-def which_branch(scene: Scene, store: Store | None = None, log=None) -> dict:
+def which_branch_answer(scene: Scene, store: Store | None = None, log=None) -> dict:
     """{side: answer} of which branch the 3D balloon takes at its first threshold on each side
-    (`fem.branches3d.which_branch`, the settings of `scene.which_branch`; the keys of the `which-branch` command).
-    Its threshold and each of its paths are kept as they finish (kind `which-branch-path`), so that a study
-    stopped part way resumes where it stopped."""
-    from reproduction.studies import which_branch as branches3d
+    (`studies.which_branch.which_branch`, the settings of `scene.which_branch`; the keys of the `which-branch`
+    command), its axisymmetric comparison from the impedance threshold (`critical_of`).  Its threshold and each of
+    its paths are kept as they finish (kind `which-branch-path`), so that a study stopped part way resumes where
+    it stopped."""
+    from reproduction.fem import detection
+    from reproduction.studies import which_branch
 
     store = store or Store(None)
     settings = scene.which_branch
@@ -360,11 +323,11 @@ def which_branch(scene: Scene, store: Store | None = None, log=None) -> dict:
                 {**parts, "imperfection": settings.imperfection, "A_end": settings.A_end, "run": name}
             return store.memo("which-branch-path", keyed, compute, label_of(scene, side) + "-" + file_label(name))
 
-        return branches3d.which_branch(scene, side, log=log, memo=memo)
+        return which_branch.which_branch(scene, side, log=log, memo=memo, critical_of=critical_of)
 
     out = {}
     for side in scene.loading.sides:
-        parts = fem_parts(scene, side)
+        parts = detection.parts(scene, side)
         out[side] = store.memo("which-branch", {**parts, **scene.part("which_branch")},
                                lambda: answer(side, parts), label_of(scene, side))
     return out
@@ -375,23 +338,23 @@ def file_label(name: str) -> str:
     return re.sub(r"\W", "", name.replace("+", "plus").replace("-", "minus"))
 
 
-def postbuckling(scene: Scene, store: Store | None = None, quiet: bool = False) -> dict:
-    """{side: summary} of the post-buckling branches (the keys of the `postbuckling` command)."""
-    from reproduction.studies import postbuckling as fem_postbuckling
+def postbuckling_answer(scene: Scene, store: Store | None = None, quiet: bool = False) -> dict:
+    """{side: summary} of the post-buckling branches (the keys of the `postbuckling` command), from the impedance
+    threshold of each side (`critical_of`)."""
+    from reproduction.studies import postbuckling
 
     store = store or Store(None)
-    return {side: plain(fem_postbuckling.follow(scene, side, critical_of(scene, side, store, quiet), store,
-                                                quiet=quiet))
+    return {side: plain(postbuckling.follow(scene, side, critical_of(scene, side, store, quiet), store, quiet=quiet))
             for side in scene.loading.sides}
 
 
 def branches(scene: Scene, side: str, store: Store | None = None, quiet: bool = True):
-    """The post-buckling branch runs of one side (`fem.postbuckling.BranchRun`: label, sign, result, model), for
+    """The post-buckling branch runs of one side (`studies.postbuckling.BranchRun`: label, sign, result, model), for
     the readers that draw or measure them."""
-    from reproduction.studies import postbuckling as fem_postbuckling
+    from reproduction.studies import postbuckling
 
     store = store or Store(None)
-    return fem_postbuckling.branch_runs(scene, side, critical_of(scene, side, store), store, quiet=quiet)
+    return postbuckling.branch_runs(scene, side, critical_of(scene, side, store), store, quiet=quiet)
 
 
 # --- the whole scene --------------------------------------------------------------------------------------
@@ -406,17 +369,21 @@ def run(scene: Scene, store: Store | None = None, log=None, quiet: bool = False,
         elif ask == "limit_points":
             out[ask] = plain(limit_points(scene))
         elif ask == "stability":
-            out[ask] = stability(scene, store, quiet)
+            out[ask] = stability_answer(scene, store, quiet)
         elif ask == "fem":
-            out[ask] = fem(scene, store, log=log, xdmf=xdmf)
+            out[ask] = fem_answer(scene, store, log=log, xdmf=xdmf)
         elif ask == "postbuckling":
-            out[ask] = postbuckling(scene, store, quiet=quiet)
+            out[ask] = postbuckling_answer(scene, store, quiet=quiet)
         elif ask == "which_branch":
-            out[ask] = which_branch(scene, store, log=log)
+            out[ask] = which_branch_answer(scene, store, log=log)
+        elif ask == "trace":
+            out[ask] = boundary_asks.trace(scene, store, quiet)
+        elif ask == "design":
+            out[ask] = boundary_asks.design(scene, store)
         seconds = time.perf_counter() - start
         if not quiet and seconds > 1.0:
             print(f"{scene.name or label_of(scene)}: {ask} in {seconds:.1f} s", file=sys.stderr, flush=True)
-    out["physics"] = physics(scene)
+    out["physics"] = physics_answer(scene)
     return out
 
 
@@ -442,50 +409,3 @@ def printable(answers: dict) -> dict:
             return [strip(v) for v in x]
         return x
     return strip(answers)
-
-
-# --- a pool that stops when asked ------------------------------------------------------------------------------
-def _die_with_parent() -> None:
-    """Pool worker start-up: receive SIGTERM when the parent dies (Linux), ignore SIGINT (the parent handles it)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-
-
-def parallel_map(function: Callable, items: list, workers: int, label: str, notes: list[str] | None = None,
-                 on_result: Callable[[int, Any], None] | None = None, quiet: bool = False) -> list:
-    """[function(item) for item in items] over `workers` processes (in this process if 1), with a progress line
-    per item and `on_result(index, result)` as each one finishes (in order).  Ctrl-C or an error stops the workers
-    at once and propagates (what on_result kept stays); the workers also die with this process."""
-    if not items:
-        return []
-    notes = notes or [""] * len(items)
-    out = []
-    if workers <= 1 or len(items) == 1:
-        with Progress(len(items), label, stream=io.StringIO() if quiet else None) as bar:
-            for k, (item, note) in enumerate(zip(items, notes)):
-                out.append(function(item))
-                if on_result is not None:
-                    on_result(k, out[-1])
-                bar.step(note)
-        return out
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(items)), initializer=_die_with_parent)
-    try:
-        futures = [pool.submit(function, item) for item in items]
-        with Progress(len(items), label, stream=io.StringIO() if quiet else None) as bar:
-            for k, (future, note) in enumerate(zip(futures, notes)):
-                out.append(future.result())
-                if on_result is not None:
-                    on_result(k, out[-1])
-                bar.step(note)
-        return out
-    except BaseException:
-        for process in list((getattr(pool, "_processes", None) or {}).values()):
-            process.terminate()
-        raise
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)

@@ -19,7 +19,7 @@ import json
 from pathlib import Path
 
 from reproduction.files import atomic_write, write_csv
-from reproduction.pipeline import physics
+from reproduction.pipeline import physics_answer
 from reproduction.scene import Scene
 
 FIGURES = {"fundamental": "the loading curve with its limit points (•) and stability thresholds (× compression, "
@@ -47,7 +47,7 @@ def markdown_table(rows: list[dict], columns: list[str] | None = None) -> str:
 def _scene_summary(scene: Scene) -> str:
     g, m, ld = scene.geometry, scene.material, scene.loading
     fixed = f"V̄ = {ld.V:g} fixed, P̄ stepped" if ld.control == "P" else f"P̄ = {ld.P:g} fixed, V̄ stepped"
-    p = physics(scene)
+    p = physics_answer(scene)
     return (f"t^d = {g.td:g}, t^e = {g.te:g}, μ^e/μ^d = {m.mu_ratio:g}, G^d = {m.Gd:g}, G^e = {m.Ge:g} "
             f"({m.model}); {fixed}; side: {ld.side}.  Layers present: {', '.join(p['layers'])}; electric field: "
             f"{'yes' if p['electric_field'] else 'no'}; solvers: {', '.join(p['solvers'])}.")
@@ -132,7 +132,8 @@ def _section(ask: str, answer: dict) -> str:
             lines.append(f"**{side}** ({a['dofs']} DOFs, mesh {a['mesh']}; computed in {a['seconds']:.0f} s, of a "
                          f"resumed study only what it lacked): the 3D crossing "
                          f"m = {d['m']} ({d['multiplicity']} eigenvalues) at P̄_c = {d['P']:.6g}; imperfection RMS "
-                         f"{a['imperfection']:g}. Lowest limit load: {verdict['lowest_limit_load']}; turning below P̄_c (they "
+                         f"{a['imperfection']:g}. Lowest limit load: {verdict['lowest_limit_load']}; "
+                         "turning below P̄_c (they "
                          f"snap): {', '.join(verdict.get('limit_below_threshold', [])) or '(none)'}; the random "
                          f"imperfections end in {', '.join(verdict['taken']) or '(none followed)'}.\n")
             lines.append(markdown_table(which_branch_rows(a), ["imperfection", "limit_P", "limit_P_over_P_c", "limit_A",
@@ -166,7 +167,8 @@ def tables(answers: dict) -> dict[str, list[dict]]:
         out[f"postbuckling-{side}"] = [{k: v for k, v in b.items() if not isinstance(v, dict)} for b in a["branches"]]
     for side, a in answers.get("which_branch", {}).items():
         out[f"which_branch-{side}"] = which_branch_rows(a)
-        for stem, rows in (("barriers", which_branch_barrier_rows(a)), ("axisymmetric", which_branch_axisymmetric_rows(a))):
+        for stem, rows in (("barriers", which_branch_barrier_rows(a)),
+                           ("axisymmetric", which_branch_axisymmetric_rows(a))):
             if rows:
                 out[f"which_branch_{stem}-{side}"] = rows
     return out

@@ -7,9 +7,10 @@ A branch run on one side of a scene (pressure control at the scene's V̄) is
    tangent tracked at every point, saved as a `Branch` (CSV + states) that resumes if interrupted.
 
 Method "imperfect" (the paper's, `scene.postbuckling.shape`, `signs`, `delta_A`): before step 1 the mesh is moved
-by delta A times the critical mode of the stability threshold `critical` (`fem.imperfections`; the default shape
-is the finite-element eigenvector of that mode at the threshold, `critical_mode`).  Method "switch" (beyond the
-paper): the perfect mesh is followed with the detection of `fem.detect` to the first eigenvalue crossing, located
+by delta A times the critical mode of the stability threshold `critical` (`fem.axisymmetric.imperfections`; the
+default shape is the finite-element eigenvector of that mode at the threshold, `critical_mode`).  The threshold is
+the caller's (the pipeline's impedance threshold).  Method "switch" (beyond the paper): the perfect mesh is
+followed with the detection of `fem.axisymmetric.detect` to the first eigenvalue crossing, located
 on the path, and the continuation restarts along +-the SLEPc null vector there (`reproduction.continuation.switching`);
 an even critical mode is refused, the perfect mesh leaving the symmetric state before its eigenvalue crosses zero.
 
@@ -25,11 +26,16 @@ counts one hit, one that computed counts one miss.
 
 The amplitude A of Section 5.3 is recorded unsigned; the column A_signed carries the sign of delta A (or of the
 null vector), as in the paper's diagrams.
+
+Side by side.  `compute` hands the branches, critical modes and detections that the store lacks to the process
+pool (`reproduction.pool`) as jobs of `compute_job`, which fill the store; the readers then find them there.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,11 +44,18 @@ from typing import Callable
 import numpy as np
 from mpi4py import MPI
 
-from reproduction import continuation
+from reproduction import continuation, pool
 from reproduction.continuation.branch import Branch
+from reproduction.continuation.switching import BranchPoint, first_step
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.fem import detection
+from reproduction.fem.axisymmetric import detect, imperfections
+from reproduction.fem.axisymmetric.analysis import departure, instability_report, stability_stretches
+from reproduction.fem.axisymmetric.eigen import EigenSolver
+from reproduction.fem.axisymmetric.problem import BalloonProblem, model_for, ramp
+from reproduction.physics import modes, radial
+from reproduction.scene import Scene
 from reproduction.store import Store, label_of
-
 
 #: What the column n_unstable of every branch counts (said in its CSV and in the summaries).
 STABILITY = ("the negative eigenvalues of the tangent stiffness under pressure control (P̄ and V̄ held; the LDL^T "
@@ -78,13 +91,19 @@ def direction(side: str) -> int:
     return -1 if side == "compression" else 1
 
 
+#: The continuation of every branch, beyond the defaults of `continuation.Settings`: a quadratic predictor, the two
+#: tracked eigenvalues compared above a floor of 1e-2, crossings bracketed by steps of at most 2e-3, the
+#: factorisation reused by the corrector.
+BRANCHES = continuation.Settings(predictor="quadratic", eigen_floor=1e-2, locate_ds=2e-3, reuse_factorisation=True)
+
+
 def settings(scene, side: str, **changes) -> continuation.Settings:
-    """The continuation of the branches: arclength in the mean-displacement metric plus P̄ (`scene.postbuckling`)."""
+    """The continuation of the branches (`BRANCHES`): arclength in the mean-displacement metric plus P̄, the steps,
+    range and length of `scene.postbuckling`."""
     pb = scene.postbuckling
     base = dict(ds=pb.ds, ds_min=pb.ds_min, ds_max=pb.ds_max, direction=direction(side), p_min=pb.P_min,
-                p_max=pb.P_max, max_steps=pb.max_steps, predictor="quadratic", max_angle=0.3, eigen_floor=1e-2,
-                locate_ds=2e-3, reuse_factorisation=True)
-    return continuation.Settings(**{**base, **changes})
+                p_max=pb.P_max, max_steps=pb.max_steps)
+    return dataclasses.replace(BRANCHES, **{**base, **changes})
 
 
 def stop_rule(scene) -> Callable:
@@ -121,21 +140,14 @@ def problem_for(scene, side: str, critical: dict | None = None, delta: float = 0
              sign: float | None = None, comm=MPI.COMM_WORLD):
     """The model of the scene (its mesh moved by delta times the critical mode of `scene.postbuckling.shape`,
     `vector` for the eigenvector shape, if delta != 0) seen as a continuation problem in P̄."""
-    from reproduction.fem.axisymmetric import imperfections
-    from reproduction.fem.axisymmetric.problem import BalloonProblem, model_for
-
     model = model_for(scene, comm)
     if delta:
         shape = scene.postbuckling.shape
         if shape == "legendre":
             imperfections.legendre(model.msh, critical["m"], delta)
         elif shape == "impedance":
-            from reproduction import pipeline
-            from reproduction.physics import radial
-
             state = radial.state_at_stretch(critical["lambda_i"], scene.loading.V, scene.geometry, scene.material)
-            imperfections.impedance(model.msh, scene.geometry, pipeline.mode_shape(scene, side, critical), state,
-                                    delta)
+            imperfections.impedance(model.msh, scene.geometry, modes.mode_at(scene, side, critical), state, delta)
         else:
             imperfections.field(model, vector, delta)
         model.refresh_reference()  # the surfaces and the cavity of the perturbed section
@@ -145,8 +157,6 @@ def problem_for(scene, side: str, critical: dict | None = None, delta: float = 0
 
 def _loaded(problem, V: float, quiet: bool = True) -> np.ndarray:
     """The state at P̄ = 0 under V̄ (the voltage ramp)."""
-    from reproduction.fem.axisymmetric.problem import ramp
-
     return ramp(problem, "V", V, quiet) if V else problem.state()
 
 
@@ -156,8 +166,6 @@ def critical_mode(scene, side: str, critical: dict, store: Store, quiet: bool = 
     pseudo-arclength in P̄, which passes the snap-through fold of the extension case).  Normalised like
     `eigen.EigenSolver` (max |u_R| = 1 on the outer surface), signed so that its Legendre coefficient c_m > 0."""
     def eigenvector() -> np.ndarray:
-        from reproduction.fem.axisymmetric.eigen import EigenSolver
-
         problem = problem_for(scene, side, track=0)
         lam_c, sign = critical["lambda_i"], direction(side)
         result = continuation.pseudo_arclength(problem, _loaded(problem, scene.loading.V), 0.0,
@@ -244,8 +252,6 @@ def _grow(scene, side: str, store: Store, parts: dict, label: str, make_problem:
                                         "factorisations": spent["factorisations"] + problem.counts["factorisations"],
                                         "eigen": spent["eigen"] + problem.counts["eigen"]}
     if result.status.startswith("step too small") and comm.size == 1 and problem.track:
-        from reproduction.fem.axisymmetric.analysis import instability_report
-
         # the path cannot be followed further: what the tangent looks like there (docs/postbuckling.md)
         result.branch.parameters["end"] = instability_report(problem, result.branch.state(-1), result.branch[-1].p)
     if stem is not None:
@@ -343,10 +349,8 @@ def _switched(scene, side: str, critical: dict, store: Store, quiet: bool) -> tu
 def _crossing(scene, side: str, store: Store, quiet: bool) -> dict:
     """Follow the perfect mesh from the unloaded state (into the store) until the detection locates the first
     crossing of a mode m >= 1: {m, P, lambda_i, purity, fundamental_csv, x}."""
-    from reproduction.fem.axisymmetric.detect import modes_event
-
     problem = problem_for(scene, side, track=2)
-    modes = modes_event(problem)
+    by_mode = detect.modes_event(problem)
     s = settings(scene, side)
     stem = store.folder("branch", {**path_parts(scene, side), "method": "switch", "branch": "fundamental"},
                         f"{label_of(scene, side)}-fundamental")
@@ -354,9 +358,9 @@ def _crossing(scene, side: str, store: Store, quiet: bool) -> dict:
     branch = Branch(stem, parameter="P", parameters={"fundamental": True, "dofs": problem.model.n_dofs},
                     rank=comm.rank, size=comm.size)
     rule = stop_rule(scene)
-    found = lambda: [e for e in modes.found if e.label != "0" and e.kind == "crossing"]
+    found = lambda: [e for e in by_mode.found if e.label != "0" and e.kind == "crossing"]
     result = continuation.pseudo_arclength(problem, _loaded(problem, scene.loading.V), 0.0, s, branch=branch,
-                                           stop=lambda pt: bool(found()) or rule(pt), events=[modes],
+                                           stop=lambda pt: bool(found()) or rule(pt), events=[by_mode],
                                            label=f"{label_of(scene, side)} fundamental", watch="lambda_bar",
                                            quiet=quiet)
     if not found():
@@ -370,11 +374,9 @@ def _crossing(scene, side: str, store: Store, quiet: bool) -> dict:
 
 
 def _off_the_crossing(problem, crossing: dict, sign: int, s: continuation.Settings):
-    """(x0, p0, direction) of the first point off the crossing along sign * phi (`branch_switching.switch_at`'s
+    """(x0, p0, direction) of the first point off the crossing along sign * phi (`continuation.switching`'s
     first step)."""
-    from reproduction.continuation.switching import CriticalPoint, first_step
-
-    return first_step(problem, CriticalPoint(crossing["x"], crossing["P"], 0.0, 0.0, 0), sign, s)
+    return first_step(problem, BranchPoint(crossing["x"], crossing["P"], 0.0, 0.0, 0), sign, s)
 
 
 # --- the normal form of the bifurcation and the imperfection law it predicts ------------------------------------------
@@ -390,8 +392,6 @@ def normal_form(scene, side: str, critical: dict, store: Store, quiet: bool = Tr
     mesh moved by the imperfection, per unit delta (the limit point exists for the sign of delta with
     a3 f delta < 0 at a transcritical point, for both at a subcritical pitchfork).  Plain data {m, P, lambda_i,
     located_as, kind, normal_form, forcing, exponent, C}, kept in the store."""
-    from reproduction.fem.axisymmetric import detect
-
     parts = {**path_parts(scene, side), "normal form": _imperfection(scene, critical), "fem": scene.part("fem")["fem"]}
 
     def compute() -> dict:
@@ -440,8 +440,6 @@ def follow(scene, side: str, critical: dict, store: Store, quiet: bool = False) 
     lambda_i_c), the DOFs and per branch its status, points, departure P̄ (and its offset P̄/P̄_c - 1), largest
     |A|, CSV, its stretches of one stability (`analysis.stability_stretches`) and, where it could not be followed
     further, the state of the tangent there (`end`)."""
-    from reproduction.fem.axisymmetric.analysis import departure, stability_stretches
-
     pb = scene.postbuckling
     g, mat = scene.geometry, scene.material
     summary = {"te": g.te, "td": g.td, "mu_ratio": mat.mu_ratio, "V": scene.loading.V, "side": side,
@@ -476,58 +474,53 @@ def follow(scene, side: str, critical: dict, store: Store, quiet: bool = False) 
 
 # --- side by side ---------------------------------------------------------------------------------------------------
 def compute(items, store: Store, workers: int | None = None, quiet: bool = True) -> None:
-    """Compute into the store, side by side in worker processes (`reproduction.studies.pool`), what the
-    (scene, side, critical) `items` need and the store cannot answer yet: the critical modes, then every branch
-    (one job per sign; a switched pair is one job), and the finite-element detection of a scene that asks "fem"
-    (critical None).  `workers`: how many processes (default the least `postbuckling.workers` of the scenes, at
-    most the cores); with one, fewer than two jobs, no store or under MPI nothing is done here and the callers
-    compute as they read.  A job a worker could not do is left to them."""
-    import os
-
-    from reproduction.studies import pool as side_by_side
-
+    """Compute into the store, side by side in worker processes (`reproduction.pool`), what the (scene, side,
+    critical) `items` need and the store cannot answer yet: the critical modes, then every branch (one job per
+    sign; a switched pair is one job), and the finite-element detection of a scene that asks "fem" (critical
+    None).  `workers`: how many processes (default the least `postbuckling.workers` of the scenes, at most the
+    cores); with one, fewer than two jobs, no store or under MPI nothing is done here and the callers compute as
+    they read.  A job a worker could not do is left to them."""
     if store.root is None or MPI.COMM_WORLD.size > 1 or not items:
         return
     workers = workers or min(scene.postbuckling.workers for scene, _, _ in items)
     workers = min(workers, os.cpu_count() or 1)
-    jobs: dict[str, side_by_side.Job] = {}
+    jobs: dict[str, pool.Job] = {}
     for scene, side, critical in items:
         for job in _jobs(scene, side, critical, store, quiet):
             jobs.setdefault(job.key, job)
     # side by side only if two jobs can run at once (two without needs, or two that are not critical modes)
     if workers < 2 or (sum(not j.needs for j in jobs.values()) < 2
-                       and sum(j.spec["kind"] != "mode" for j in jobs.values()) < 2):
+                       and sum(j.argument["kind"] != "mode" for j in jobs.values()) < 2):
         return
-    done = side_by_side.run(list(jobs.values()), str(store.root), workers, "finite elements side by side", quiet)
+    done = pool.run(list(jobs.values()), workers, "finite elements side by side", quiet)
     store.misses += sum(job.error is None for job in done)
 
 
-def _jobs(scene, side: str, critical: dict | None, store: Store, quiet: bool) -> list:
-    """The jobs that the store cannot answer yet for one scene and side (see `compute`)."""
-    from reproduction import pipeline
-    from reproduction.studies.pool import Job
-
-    base = {"scene": scene.to_dict(), "side": side, "critical": critical, "quiet": quiet}
+def _jobs(scene, side: str, critical: dict | None, store: Store, quiet: bool) -> list[pool.Job]:
+    """The jobs that the store cannot answer yet for one scene and side (see `compute`): `compute_job` of a spec."""
+    base = {"scene": scene.to_dict(), "side": side, "critical": critical, "quiet": quiet, "store": str(store.root)}
     name = f"{label_of(scene, side)}"
+
+    def job(key: str, spec: dict, needs: tuple = (), cost: float = 1.0) -> pool.Job:
+        return pool.Job(key, compute_job, {**base, **spec}, needs, cost)
+
     if critical is None:  # the detection of the "fem" ask
-        path = store.path("fem", pipeline.fem_parts(scene, side), label_of(scene, side))
-        return [] if Path(f"{path}.json").exists() else [Job(f"{name} detection", {**base, "kind": "fem"}, cost=50.0)]
+        return [] if detection.stored(scene, side, store) else [job(f"{name} detection", {"kind": "fem"}, cost=50.0)]
     _check(scene, side)
     pb = scene.postbuckling
     cost = 1.0 + 10.0 * min(pb.A_max, 1.0) * {"coarse": 1.0, "default": 2.0, "paper": 5.0}[scene.fem.mesh]
     if pb.method == "switch":
-        return [Job(f"{name} switch", {**base, "kind": "branch", "signs": "both"}, cost=2 * cost)]
+        return [job(f"{name} switch", {"kind": "branch", "signs": "both"}, cost=2 * cost)]
     jobs, needs = [], ()
     if pb.shape == "eigenvector" and not _mode_stored(scene, side, critical, store):
-        jobs.append(Job(f"{name} mode m={critical['m']}", {**base, "kind": "mode"}, cost=100.0))
+        jobs.append(job(f"{name} mode m={critical['m']}", {"kind": "mode"}, cost=100.0))
         needs = (jobs[0].key,)
     for delta in pb.deltas:
         parts, label = _imperfect_parts(scene, side, critical, delta)
         stem = store.folder("branch", parts, f"{label_of(scene, side)}-{label}")
         stored = _stored(stem, MPI.COMM_WORLD)
         if stored is None or continuation.replay(stored, settings(scene, side), stop_rule(scene)) is None:
-            jobs.append(Job(f"{name} {label}", {**base, "kind": "branch", "signs": "+" if delta > 0 else "-"},
-                            needs, cost))
+            jobs.append(job(f"{name} {label}", {"kind": "branch", "signs": "+" if delta > 0 else "-"}, needs, cost))
     return jobs
 
 
@@ -541,14 +534,11 @@ def _mode_stored(scene, side: str, critical: dict, store: Store) -> bool:
     return Path(f"{store.path('mode', *_mode_item(scene, side, critical))}.npy").exists()
 
 
-def compute_job(spec: dict, store: Store) -> None:
-    """Do one job of `compute` (in a worker process): its result goes into the store."""
-    from reproduction import pipeline
-    from reproduction.scene import Scene
-
-    scene, side, critical = Scene.from_dict(spec["scene"]), spec["side"], spec["critical"]
+def compute_job(spec: dict) -> None:
+    """Do one job of `compute` (in a worker process): its result goes into the store at spec["store"]."""
+    scene, side, critical, store = Scene.from_dict(spec["scene"]), spec["side"], spec["critical"], Store(spec["store"])
     if spec["kind"] == "fem":
-        pipeline.fem(scene, store, log=(lambda msg: None) if spec["quiet"] else None)
+        detection.detections(scene, store, log=(lambda msg: None) if spec["quiet"] else None)
     elif spec["kind"] == "mode":
         critical_mode(scene, side, critical, store, spec["quiet"])
     else:

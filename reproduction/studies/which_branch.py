@@ -40,15 +40,22 @@ from __future__ import annotations
 import dataclasses
 import math
 import sys
+import tempfile
 import time
+from typing import Callable
 
 import numpy as np
 from mpi4py import MPI
 from scipy.interpolate import CubicHermiteSpline
 
 from reproduction import continuation
-from reproduction.physics import harmonics
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.fem.axisymmetric import detect, imperfections
+from reproduction.fem.axisymmetric.problem import natural_to
+from reproduction.fem.shell import detect as detect3d
+from reproduction.physics import harmonics
+from reproduction.store import Store
+from reproduction.studies import postbuckling
 
 #: the imperfect paths start from the perfect fundamental state at this fraction of the critical load
 START_FRACTION = 0.9
@@ -120,12 +127,16 @@ def _departure(problem, x, p, m: int, offset: np.ndarray) -> np.ndarray:
     return c
 
 
+#: The continuation of the imperfect paths, beyond the defaults of `continuation.Settings`: steps of at most 2e-2,
+#: the factorisation reused, and a corrector that gives up after three poor Newton steps (each factorisation of
+#: the 3D shell costs tens of seconds).  The step grows back at once after a failure (no calm_points): a typed
+#: path passes branch points where every corrector fails, and held short steps creep towards them without end
+#: (docs/fem3d.md, "What the paths cost").
+PATHS = continuation.Settings(ds_max=2e-2, reuse_factorisation=True, stall_factorisations=3)
+
+
 def _settings(side: str, max_steps: int) -> continuation.Settings:
-    # a corrector gives up after three poor Newton steps: each factorisation of the 3D shell costs tens of seconds.
-    # The step grows back at once after a failure (no calm_points): a typed path passes branch points where every
-    # corrector fails, and held short steps creep towards them without end (docs/fem3d.md, "What the paths cost")
-    return continuation.Settings(ds=1e-2, ds_min=1e-6, ds_max=2e-2, direction=-1 if side == "compression" else 1,
-                                 max_steps=max_steps, reuse_factorisation=True, stall_factorisations=3)
+    return dataclasses.replace(PATHS, direction=-1 if side == "compression" else 1, max_steps=max_steps)
 
 
 def _path_rows(problem, result, m: int, offset: np.ndarray) -> list[dict]:
@@ -165,9 +176,7 @@ def _stability(problem, x, p) -> dict:
 
 def fundamental_at(problem, a, P: float) -> np.ndarray:
     """The perfect fundamental state at the load P̄ (pressure control), reached from the sample a by natural
-    continuation (`continuation_problem.natural_to`)."""
-    from reproduction.fem.axisymmetric.problem import natural_to
-
+    continuation (`natural_to`)."""
     problem.load(a.x, a.p)
     return natural_to(problem, P, "P")
 
@@ -180,8 +189,6 @@ def imperfect_path(problem, x_start, P_start: float, coefficients: np.ndarray, s
     its limit point until A passes `A_end`; the mesh is restored afterwards.  Plain data: the rows, the limit point,
     the pattern at the end, the stability there and what the path cost (seconds, factorisations, refused steps
     and, of those, failed correctors)."""
-    from reproduction.fem.axisymmetric import imperfections
-
     model = problem.model
     m = (len(coefficients) - 1) // 2
     nodes = model.msh.geometry.x.copy()
@@ -189,7 +196,8 @@ def imperfect_path(problem, x_start, P_start: float, coefficients: np.ndarray, s
         _moved(model, lambda: imperfections.harmonic(model.msh, coefficients, amplitude))
         factorised = problem.counts["factorisations"]
         result = continuation.pseudo_arclength(problem, x_start, P_start, _settings(side, max_steps), quiet=quiet,
-                                               label=label or "imperfect path", stop=lambda point: point.data["A"] > A_end)
+                                               label=label or "imperfect path",
+                                               stop=lambda point: point.data["A"] > A_end)
         cost = {"seconds": result.seconds, "factorisations": problem.counts["factorisations"] - factorised,
                 "refused": result.rejected,
                 "failed_correctors": int(sum(point.data.get("failures") or 0 for point in result.branch))}
@@ -215,7 +223,8 @@ def _moved(model, move) -> None:
     model.set_state(state)
 
 
-def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD, mesh=None, memo=None) -> dict:
+def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD, mesh=None, memo=None,
+                 critical_of: Callable | None = None) -> dict:
     """The module docstring's computations for `scene` (3D model, pressure control) on `side`, with the settings
     of `scene.which_branch` (seeds, types, imperfection, A_end, axisymmetric): plain data with `detection` (the
     first crossing of the 3D detection), `typed` {type: path}, `random` [path per seed], `barriers` at common
@@ -224,11 +233,12 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
 
     `memo(name, compute)` returns the kept value of `compute()` for one piece of the study ("threshold", then each
     path by its label), so that a study stopped part way resumes at the first path it lacks (the pipeline keeps
-    them in the results store); the detection runs only if some piece is missing."""
-    from reproduction.fem.shell import detect as detect3d
-
+    them in the results store); the detection runs only if some piece is missing.  `critical_of(scene, side, store)`
+    gives the impedance threshold {m, lambda_i, P, V} that the axisymmetric comparison starts from (the pipeline's
+    `critical_of`), needed with `which_branch.axisymmetric`."""
     if scene.loading.control != "P":
-        raise InputError(f"control {scene.loading.control!r}: which branch is computed along a pressure-controlled path")
+        raise InputError(f"control {scene.loading.control!r}: which branch is computed along a pressure-controlled "
+                         "path")
     settings = scene.which_branch
     amplitude, A_end = settings.imperfection, settings.A_end
     rank0 = comm.rank == 0
@@ -298,7 +308,8 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
     random_paths = [p for label, p in paths.items() if label.startswith("seed")]
     # the axisymmetric model's imperfection +-P_m: for odd m one shape (O(2)^-), for even m two (poles out, in)
     signs = {"O(2)^-": "+"} if m % 2 else {"O(2)+": "+", "O(2)-": "-"}
-    compared = {name: axisymmetric_comparison(scene, side, typed[name], m, amplitude, A_end, first["P"], sign)
+    compared = {name: axisymmetric_comparison(scene, side, typed[name], m, amplitude, A_end, first["P"], critical_of,
+                                              sign)
                 for name, sign in signs.items() if settings.axisymmetric and name in typed}
     lowest = min(typed, key=lambda name: abs(typed[name]["limit"]["P"])) if typed else None
     # past a transcritical threshold a path may turn above P̄_c: the balloons that snap are those that turn below it
@@ -316,25 +327,22 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
 
 
 def axisymmetric_comparison(scene, side: str, path: dict, m: int, amplitude: float, A_end: float,
-                            P_c: float, sign: str = "+") -> dict:
+                            P_c: float, critical_of: Callable | None, sign: str = "+") -> dict:
     """The axisymmetric model's imperfect path with the same imperfection, `sign` P_m(cos Theta) e_R of peak
     amplitude amplitude sqrt(2m+1) (the RMS of P_m over the sphere is 1/sqrt(2m+1)), on its mesh of the same level,
-    against the 3D path of the axisymmetric type of that shape: the limit loads and P̄ at equal A past the limit point, also as fractions
-    of each model's own threshold (the axisymmetric one's from its detection, the 3D one's `P_c`), since the coarse
-    meshes place the thresholds a few per cent apart."""
-    import tempfile
-
-    from reproduction import pipeline
-    from reproduction.fem.axisymmetric import detect
-    from reproduction.studies import postbuckling
-    from reproduction.store import Store
-
+    against the 3D path of the axisymmetric type of that shape: the limit loads and P̄ at equal A past the limit
+    point, also as fractions of each model's own threshold (the axisymmetric one's from its detection, the 3D
+    one's `P_c`), since the coarse meshes place the thresholds a few per cent apart; `critical_of(scene, side, store)`
+    the impedance threshold of the axisymmetric scene, from which its branch starts."""
+    if critical_of is None:
+        raise InputError("which_branch.axisymmetric: the comparison starts from the impedance threshold; pass "
+                         "critical_of (the pipeline's), or set axisymmetric = false")
     axi = scene.replace(asks=("postbuckling",), fem=dataclasses.replace(scene.fem, model="axisymmetric"),
                         postbuckling={"shape": "legendre", "delta_A": amplitude * math.sqrt(2 * m + 1), "signs": sign,
                                       "A_max": A_end})
     with tempfile.TemporaryDirectory() as folder:
         store = Store(folder)
-        critical = pipeline.critical_of(axi, side, store)
+        critical = critical_of(axi, side, store)
         (run,) = postbuckling.branch_runs(axi, side, critical, store)
         branch = run.result.branch
         P, A = branch.column("P"), branch.column("A")
@@ -351,8 +359,9 @@ def axisymmetric_comparison(scene, side: str, path: dict, m: int, amplitude: flo
     P_axi = np.interp(A_common, A, P)
     P_3d = np.interp(A_common, A3, P3)
     axi_c = found["P"]
-    return {"impedance_P_c": critical["P"], "P_c": axi_c, "P_c_3d": P_c, "limit_P": float(P[0]), "limit_A": float(A[0]),
-            "limit_P_3d": path["limit"]["P"], "knockdown": float(P[0] / axi_c), "knockdown_3d": path["limit"]["P"] / P_c,
+    return {"impedance_P_c": critical["P"], "P_c": axi_c, "P_c_3d": P_c, "limit_P": float(P[0]),
+            "limit_A": float(A[0]), "limit_P_3d": path["limit"]["P"], "knockdown": float(P[0] / axi_c),
+            "knockdown_3d": path["limit"]["P"] / P_c,
             "A": A_common.tolist(), "P": P_axi.tolist(), "P_3d": P_3d.tolist(),
             "P_over_P_c": (P_axi / axi_c).tolist(), "P_over_P_c_3d": (P_3d / P_c).tolist()}
 

@@ -1,12 +1,12 @@
-"""Design by root-finding (reproduction.boundaries.design): the boundary values against the claims' critical coating and an
-independent search, and the implicit-function sensitivities against finite differences of re-solved designs."""
+"""Design by root-finding (reproduction.boundaries.design): the boundary values against the claims' critical coating and
+an independent search, and the implicit-function sensitivities against finite differences of re-solved designs."""
 
 import numpy as np
 import pytest
 
-from reproduction.boundaries import design
-from reproduction.physics import stability, thresholds
+from reproduction.boundaries import codim2, design
 from reproduction.errors import InputError
+from reproduction.physics import stability
 from reproduction.scene import Geometry, Loading, Material, Scene, StabilitySettings
 
 
@@ -27,13 +27,19 @@ def necking():
 
 def test_thinnest_coating_that_suppresses_necking_is_the_claims_critical_coating(necking):
     """Fig. 7 (passive coating, μ^e = μ^d, P̄ = 0): the thickest t^e without necking is the paper's t^e_c = 0.976
-    (claim fig7-critical-te, to its three digits), equal to the critical coating of `thresholds` to 1e-8; the
+    (claim fig7-critical-te, to its three digits), equal to the critical coating of `codim2` to 1e-8; the
     boundary is a turn (the two m = 1 roots meeting), necking occurs above it."""
     assert necking["value"] == pytest.approx(0.976, abs=1e-3)
-    assert necking["value"] == pytest.approx(thresholds.critical_coating(0.9, 1.0, 0.0, "passive-coating", xtol=1e-9),
+    assert necking["value"] == pytest.approx(codim2.critical_coating(0.9, 1.0, 0.0, "passive-coating", xtol=1e-9),
                                              abs=1e-8)
     assert (necking["mode"], necking["system"], necking["suppressed_when"][:4]) == (1, "turn", "te <")
     assert set(necking["sensitivities"]) == {"td", "mu_ratio", "P", "gent"}
+
+
+def test_a_far_start_reaches_the_same_boundary(necking):
+    """From t^e = 0.5 (no necking there) the steps grow past t^e = 1; the one beyond it looks at the DE monolayer
+    t^e = 1 (necking) and the bracket between closes on the same t^e_c, to 1e-9."""
+    assert design.design(coated(te=0.5), "necking", "te")["value"] == pytest.approx(necking["value"], abs=1e-9)
 
 
 def test_necking_sensitivities_match_finite_differences(necking):

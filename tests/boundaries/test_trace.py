@@ -1,13 +1,13 @@
-"""Phase boundaries traced in a scene parameter (reproduction.boundaries.trace): the traced roots against independent fresh
-searches, the mode switches, the turn of Fig. 7 (the critical coating), the limit-point curves, the codimension-two
-curves, and the errors."""
+"""Phase boundaries traced in a scene parameter (reproduction.boundaries.trace, .codim2): the traced roots against
+independent fresh searches, the mode switches, the turn of Fig. 7 (the critical coating), the limit-point curves,
+the codimension-two curves, the parameter lens, and the errors."""
 
 import numpy as np
 import pytest
 
-from reproduction.physics import radial, stability, thresholds
-from reproduction.boundaries import trace
+from reproduction.boundaries import codim2, trace
 from reproduction.errors import InputError
+from reproduction.physics import radial, stability, thresholds
 from reproduction.scene import Geometry, Loading, Material, Scene, StabilitySettings
 
 GENT = Material()
@@ -136,9 +136,33 @@ def test_codimension_two_curve_follows_the_critical_coating():
     ends = out["points"][0], out["points"][-1]
     assert ends[1]["mu_ratio"] == pytest.approx(10.0, rel=1e-12) and len(out["points"]) >= 4
     assert ends[0]["te"] == pytest.approx(0.975405, abs=2e-6)
-    assert ends[1]["te"] == pytest.approx(thresholds.critical_coating(0.9, 10.0, 0.0, "passive-coating", xtol=1e-9),
+    assert ends[1]["te"] == pytest.approx(codim2.critical_coating(0.9, 10.0, 0.0, "passive-coating", xtol=1e-9),
                                           abs=1e-8)
     assert max(abs(p["te"] - ends[0]["te"]) for p in out["points"]) < 3e-4
+
+
+def test_a_parameter_is_a_lens_on_the_scene():
+    """A name resolves once to a lens that reads and sets its scene fields (both Gent parameters for `gent`), knows
+    its interval and continues the moduli in their logarithm; setting the load stepped along the path, or `gent`
+    where G^d and G^e differ, is refused."""
+    from reproduction.boundaries import parameters
+
+    scene = coated()
+    for name, value in (("te", 0.95), ("td", 0.8), ("mu_ratio", 3.0), ("P", 0.05), ("gent", 50.0)):
+        lens = parameters.parameter(name)
+        moved = lens.set(scene, value)
+        assert lens.get(moved) == value and trace.parameter_value(moved, name) == value
+        assert lens.value(lens.coordinate(value)) == pytest.approx(value, rel=1e-15)
+        assert lens.coordinate(value) == pytest.approx(np.log(value) if name in trace.LOG_SCALED else value)
+    assert (moved.material.Gd, moved.material.Ge) == (50.0, 50.0)
+    assert trace.parameter_bounds("te") == (0.0, 1.0) and parameters.parameter("mu_ratio").log
+    assert set(trace.PARAMETERS) | {"gent"} == set(trace.SENSITIVITY_PARAMETERS)
+    with pytest.raises(InputError, match="stepped along this path"):
+        parameters.parameter("V").set(scene, 0.1)
+    with pytest.raises(InputError, match="differ in this scene"):
+        parameters.parameter("gent").get(scene.replace(material={"Gd": 50.0, "Ge": 60.0}))
+    with pytest.raises(InputError, match="must be positive"):
+        parameters.parameter("mu_ratio").coordinate(0.0)
 
 
 def test_bad_input_is_refused():
@@ -175,29 +199,3 @@ def test_cli_trace(capsys):
         assert len(capsys.readouterr().err.strip().splitlines()) == 1
     assert main(["trace", "--td", "0.9", "--te", "0.95", "--P", "0", "--modes", "1", "--over", "V=0:0.3"]) == 2
     assert "stepped along this path" in capsys.readouterr().err
-
-
-# --- through the results store (the figures' traced curves) ---------------------------------------------------------------
-STORED = dict(side="extension", name="te", a=0.85, b=0.99)
-
-
-def test_a_traced_result_is_computed_once_and_read_back(tmp_path):
-    """`trace.stored` keeps a traced result in the store: the next run reads it back unchanged; another range is
-    another result; the name of the scene is not part of the key."""
-    from reproduction import paper
-    from reproduction.store import Store
-
-    store = Store(tmp_path)
-    scene = paper.voltage_controlled_bilayer(0.95, 0.0, "passive-coating")
-    first = trace.stored(store, "limit_curves", scene, **STORED)
-    assert (store.misses, store.hits) == (1, 0) and first["curves"]
-    assert trace.stored(Store(tmp_path), "limit_curves", scene, **STORED) == first
-    other = Store(tmp_path)
-    trace.stored(other, "limit_curves", scene.replace(name="renamed"), **STORED)
-    trace.stored(other, "limit_curves", scene, **{**STORED, "b": 0.98})
-    assert (other.hits, other.misses) == (1, 1)
-    # a damaged item is computed again
-    for item in (tmp_path / "trace").glob("*.json"):
-        item.write_text(item.read_text()[:-20])
-    again = Store(tmp_path)
-    assert trace.stored(again, "limit_curves", scene, **STORED) == first and again.misses == 1

@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from reproduction.physics import radial
 from reproduction.cli import main
+from reproduction.physics import radial
 from reproduction.scene import Geometry, Material
 
 

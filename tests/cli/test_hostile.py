@@ -19,8 +19,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from reproduction import pipeline
-from reproduction.continuation.branch import Branch
 from reproduction.cli import main
+from reproduction.continuation.branch import Branch
 from reproduction.errors import InputError
 from reproduction.scene import Geometry, Loading, Material, Scene, StabilitySettings
 

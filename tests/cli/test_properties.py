@@ -2,7 +2,8 @@
 
 
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from strategies import walls
 
 from reproduction.physics import radial
@@ -38,7 +39,11 @@ def test_pressure_voltage_round_trip(balloon, u, V):
         return
     lam = admissible_stretch(geometry, material, u)
     P = radial.pressure(lam, V, geometry, material)
-    assert abs(radial.voltage(lam, P, geometry, material) - V) < 1e-9 * max(1.0, V)
+    # V̄ = sqrt((P_mech - P̄)/c): a rounding of P_mech moves V̄ by eps |P_mech| / (2 c V̄), large when a stiff wall
+    # holds a small voltage, so the bound carries that condition number
+    P_mech, c = radial.pressure_terms(lam, geometry, material)
+    rounding = 1e3 * np.finfo(float).eps * float(abs(P_mech) / (2.0 * c * V))
+    assert abs(radial.voltage(lam, P, geometry, material) - V) < 1e-9 * max(1.0, V) + rounding
 
 
 @settings(max_examples=25, deadline=None)

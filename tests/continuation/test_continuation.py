@@ -14,11 +14,11 @@ import math
 import numpy as np
 import pytest
 
-from reproduction.continuation import switching as branch_switching
 from reproduction import continuation
-from reproduction.physics import radial
+from reproduction.continuation import switching as branch_switching
 from reproduction.continuation.branch import Branch
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.physics import radial
 from reproduction.scene import Geometry, Material
 
 RNG = np.random.default_rng(7)
@@ -530,3 +530,39 @@ def test_replay_reads_a_longer_branch_as_a_run_with_other_stops(tmp_path):
             read.branch.append(0.0, np.zeros(1), {})
     assert continuation.replay(branch, continuation.Settings(**{**long.__dict__, "max_steps": 100,
                                                                 "p_min": -2.0, "p_max": 3.0})) is None
+
+
+def test_damped_newton_solves_a_small_system_and_steps_back_from_an_inadmissible_region():
+    """x^2 + y^2 = 2, x = y from (3, 0.5): the root (1, 1) to the step tolerance; a residual that refuses x > 2.5
+    (InputError, as a scene outside its range) makes the line search step back, and still converges; a system
+    without a root near the start is a ConvergenceError."""
+
+    def circle(X, fence=math.inf):
+        if np.any(X[:, 0] > fence):
+            raise InputError("outside")
+        return np.stack([X[:, 0] ** 2 + X[:, 1] ** 2 - 2.0, X[:, 0] - X[:, 1]], axis=1)
+
+    refused = []
+
+    def fenced(X):
+        try:
+            return circle(X, 2.5)
+        except InputError:
+            refused.append(X)
+            raise
+
+    for residual, start in ((circle, (3.0, 0.5)), (fenced, (0.1, 0.3))):   # from (0.1, 0.3) a full step: x > 2.5
+        x = continuation.damped_newton(residual, start, (1.0, 1.0), 1e-12, 1e-14)
+        assert np.allclose(x, (1.0, 1.0), atol=1e-10)
+    assert refused
+    with pytest.raises(ConvergenceError):
+        continuation.damped_newton(lambda X: np.stack([X[:, 0] ** 2 + 1.0, X[:, 1]], axis=1), (1.0, 0.0), (1.0, 1.0),
+                                   1e-12, 1e-14, maxiter=20)
+
+
+def test_the_package_exports_what_it_lists():
+    """Every name of `continuation.__all__` is importable from the package, and the engine's settings are one class."""
+    from reproduction.continuation import arclength, natural_stepping, settings
+
+    assert all(hasattr(continuation, name) for name in continuation.__all__)
+    assert continuation.Settings is settings.Settings is arclength.Settings is natural_stepping.Settings

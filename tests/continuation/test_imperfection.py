@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from reproduction.errors import InputError
 from reproduction.continuation.imperfection import fit_limit_points
+from reproduction.errors import InputError
 
 DELTAS = np.array([3e-6, 5e-6, 1e-5, 2e-5, 4e-5, 8e-5])
 

@@ -19,20 +19,20 @@ import pytest
 pytest.importorskip("dolfinx", reason="the finite elements need Debian's python3-dolfinx")
 pytestmark = pytest.mark.fem
 
-import ufl  # noqa: E402
 import dolfinx.fem.petsc  # noqa: E402
+import ufl  # noqa: E402
 
 from reproduction import pipeline  # noqa: E402
-from reproduction.physics import radial
 from reproduction.errors import InputError  # noqa: E402
-from reproduction.studies import which_branch as branches3d  # noqa: E402
-from reproduction.fem import compat
-from reproduction.fem.shell import detect as detect3d
+from reproduction.fem import compat  # noqa: E402
 from reproduction.fem.axisymmetric.mesh import DE, ELASTIC, INNER, INTERFACE, OUTER  # noqa: E402
+from reproduction.fem.shell import detect as detect3d  # noqa: E402
 from reproduction.fem.shell.mesh import Density3D, build_mesh3d, positively_oriented, prism_tetrahedra  # noqa: E402
 from reproduction.fem.shell.model import Model3DOptions, ShellModel  # noqa: E402
+from reproduction.physics import radial  # noqa: E402
 from reproduction.scene import FemSettings, Geometry, Loading, Material, Scene  # noqa: E402
 from reproduction.store import Store, plain  # noqa: E402
+from reproduction.studies import which_branch as branches3d  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 MAT = Material(mu_ratio=10.0)
@@ -345,7 +345,8 @@ def test_crossing_converges_with_the_mesh(monolayer):
 def test_every_imperfect_monolayer_ends_in_one_axisymmetric_dimple():
     """Which branch (docs/fem3d.md): the DE monolayer's meshes moved by delta = 1e-4 along each isotropy type of
     m = 5 and at random (three seeds), as the example scene asks it.  40-60 minutes on one rank."""
-    (out,) = pipeline.which_branch(example_scene("which_branch_de_monolayer.toml", 1.0), log=lambda msg: None).values()
+    scene = example_scene("which_branch_de_monolayer.toml", 1.0)
+    (out,) = pipeline.which_branch_answer(scene, log=lambda msg: None).values()
     check_which_branch_of_the_monolayer(out)
 
 
@@ -393,7 +394,8 @@ def check_which_branch_of_the_monolayer(out: dict) -> None:
     assert_typed_paths_keep_their_type(out["typed"])
     # the axisymmetric type is the most imperfection-sensitive: lowest limit load, lowest barrier at every load
     assert out["verdict"]["lowest_limit_load"] == "O(2)^-"
-    assert out["verdict"]["limit_below_threshold"] == sorted(out["typed"], key=lambda t: abs(out["typed"][t]["limit"]["P"]))
+    by_limit = sorted(out["typed"], key=lambda t: abs(out["typed"][t]["limit"]["P"]))
+    assert out["verdict"]["limit_below_threshold"] == by_limit
     barrier = out["barriers"]["barrier"]
     for k, value in enumerate(barrier["O(2)^-"]):
         assert 0 < value < min(b[k] for name, b in barrier.items() if name != "O(2)^-")
@@ -430,7 +432,7 @@ def test_the_kept_bilayer_study_says_what_docs_fem3d_says(tmp_path):
     imperfection (about a minute) computed by this code, and every statement of the docs asserted on them."""
     shutil.copytree(KEPT_TE09, tmp_path / "which-branch-path")
     scene = example_scene("which_branch_bilayer_te09.toml", 0.9)
-    (out,) = pipeline.which_branch(scene, KeptPaths(tmp_path), log=lambda msg: None).values()
+    (out,) = pipeline.which_branch_answer(scene, KeptPaths(tmp_path), log=lambda msg: None).values()
     assert len(out["random"]) == len(scene.which_branch.seeds) == 3
     check_which_branch_of_the_bilayer_te09(out)
 
@@ -440,7 +442,8 @@ def test_every_imperfect_bilayer_te09_snaps_into_the_poles_in_pattern():
     """The t^e = 0.9 study computed again, as the example scene asks it (several hours on one rank: the kept
     paths took 48-88 minutes each beside another study, the O(2)- path 24 minutes with the later stall rule); the
     same statements as on the kept paths."""
-    (out,) = pipeline.which_branch(example_scene("which_branch_bilayer_te09.toml", 0.9), log=lambda msg: None).values()
+    scene = example_scene("which_branch_bilayer_te09.toml", 0.9)
+    (out,) = pipeline.which_branch_answer(scene, log=lambda msg: None).values()
     check_which_branch_of_the_bilayer_te09(out)
 
 

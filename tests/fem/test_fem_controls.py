@@ -1,4 +1,5 @@
-"""Stability under charge, gas and volume control in the finite elements (fem/axisymmetric/controls.py, docs/incremental.md §10).
+"""Stability under charge, gas and volume control in the finite elements (fem/axisymmetric/controls.py,
+docs/incremental.md §10).
 
 The Schur complements of the bordered tangents are derivatives along the load path (the module docstring):
 checked against the radially symmetric solution at one state, and their sign changes, which move an unstable
@@ -19,12 +20,12 @@ pytest.importorskip("dolfinx", reason="the finite elements need Debian's python3
 pytestmark = pytest.mark.fem
 
 from reproduction import continuation  # noqa: E402
-from reproduction.physics import radial
 from reproduction.errors import InputError  # noqa: E402
 from reproduction.fem.axisymmetric import controls  # noqa: E402
-from reproduction.fem.axisymmetric.problem import BalloonProblem, ramp  # noqa: E402
 from reproduction.fem.axisymmetric.mesh import Density  # noqa: E402
 from reproduction.fem.axisymmetric.model import BalloonModel, ModelOptions  # noqa: E402
+from reproduction.fem.axisymmetric.problem import BalloonProblem, ramp  # noqa: E402
+from reproduction.physics import radial  # noqa: E402
 from reproduction.scene import Geometry, Loading, Material  # noqa: E402
 
 BILAYER = Geometry(0.9, 0.9)
@@ -62,7 +63,8 @@ def test_schur_complements_are_the_derivatives_along_the_radial_path(inflated_bi
     assert S_gas == pytest.approx(-v_gas / P - dv_dP, rel=2e-2)
     # charge: Q̄ = V̄ q(lambda) along P̄(lambda, V̄) = P̄ held
     dlam_dV = -_derivative(lambda v: radial.pressure(lam, v, g, MAT), V) / dP_dlam
-    dQ_dV = radial.charge_per_voltage(lam, g) + V * _derivative(lambda l: radial.charge_per_voltage(l, g), lam) * dlam_dV
+    dQ_dV = (radial.charge_per_voltage(lam, g)
+             + V * _derivative(lambda l: radial.charge_per_voltage(l, g), lam) * dlam_dV)
     q_scale = 4 * math.pi * (g.R_m - g.R_i)
     assert controls.charge_of(model) == pytest.approx(q_scale * V * radial.charge_per_voltage(lam, g), rel=2e-3)
     S_Q = controls.schur_complement(problem, x, P, ("Q",))[0, 0]
@@ -104,7 +106,8 @@ def test_pressure_maximum_is_unstable_under_pressure_and_stable_under_volume_con
     n, n_vol, n_gas = (result.branch.column(c) for c in ("n_unstable", "n_unstable_volume", "n_unstable_gas"))
     m0 = (lam > fold + 0.01).astype(int)                  # the m = 0 direction under pressure control
     clear = (np.abs(lam - fold) > 0.01) & (np.abs(lam - gas_fold) > 0.01)
-    assert np.any(clear & (lam < fold)) and np.any(clear & (lam > fold) & (lam < gas_fold)) and np.any(lam > gas_fold + 0.01)
+    assert np.any(clear & (lam < fold)) and np.any(clear & (lam > fold) & (lam < gas_fold))
+    assert np.any(lam > gas_fold + 0.01)
     assert np.all(n[clear] >= m0[clear])
     assert np.all(n_vol[clear] == n[clear] - m0[clear])
     assert np.all(n_gas[clear] == n[clear] - m0[clear] + (lam[clear] > gas_fold))
@@ -181,7 +184,7 @@ def test_normal_forms_under_volume_and_gas_control_predict_the_necked_branch(nec
     def first(control, **loading):
         scene = Scene(Geometry(0.9, 1.0), Material(), Loading(control=control, V=0.3, side="extension", **loading),
                       asks=("fem",), fem=FemSettings(mesh="coarse"))
-        return pipeline.fem(scene)["extension"]["first"]
+        return pipeline.fem_answer(scene)["extension"]["first"]
 
     found = {"P": first("P"), "volume": first("volume"), "gas": first("gas", reservoir=0.0)}
     _, branches = necked_branches
@@ -326,8 +329,8 @@ def test_detection_along_a_charge_controlled_path_finds_the_necking_of_the_volta
 
     base = Scene(Geometry(0.9, 1.0), Material(), Loading(control="V", side="extension"), asks=("fem",),
                  fem=FemSettings(mesh="coarse"))
-    by_voltage = pipeline.fem(base)["extension"]
-    by_charge = pipeline.fem(base.replace(loading={"control": "Q"}))["extension"]
+    by_voltage = pipeline.fem_answer(base)["extension"]
+    by_charge = pipeline.fem_answer(base.replace(loading={"control": "Q"}))["extension"]
     v, q = by_voltage["first"], by_charge["first"]
     assert v["m"] == q["m"] == 1 and by_charge["status"] == "bifurcation found"
     assert q["lambda_i"] == pytest.approx(v["lambda_i"], abs=1e-5)
@@ -345,7 +348,7 @@ def test_detection_along_a_gas_controlled_path_reports_its_fold():
     g, mat, reservoir = Geometry(0.9, 1.0), Material(), 10.0
     scene = Scene(g, mat, Loading(control="gas", V=0.3, reservoir=reservoir, lambda_range=(0.9, 1.62)),
                   asks=("fem",), fem=FemSettings(mesh="coarse"))
-    answer = pipeline.fem(scene)["extension"]
+    answer = pipeline.fem_answer(scene)["extension"]
     gas = lambda l: radial.pressure(l, 0.3, g, mat) * ((l * g.R_i) ** 3 + reservoir)
     fold = brentq(lambda l: _derivative(gas, l), 1.41, 1.7)
     (found,) = answer["folds"]
@@ -359,13 +362,13 @@ def _held_path(loading, flags=None):
     """The DE monolayer t^d = 0.9 on the coarse mesh along a path at a held charge or gas amount: (the `fem` answer,
     the radial states under the same loading at the path's lambda_bar, its radial limit points).  With `flags`
     the answer is the command line's (`detect ... --points --json`)."""
-    from reproduction.physics import controls as radial_controls
     from reproduction import pipeline
+    from reproduction.physics import controls as radial_controls
     from reproduction.scene import FemSettings, Scene
 
     g, mat = Geometry(0.9, 1.0), Material()
     if flags is None:
-        answer = pipeline.fem(Scene(g, mat, loading, asks=("fem",), fem=FemSettings(mesh="coarse")))["extension"]
+        answer = pipeline.fem_answer(Scene(g, mat, loading, asks=("fem",), fem=FemSettings(mesh="coarse")))["extension"]
     else:
         done = subprocess.run([sys.executable, "-m", "reproduction", "detect", "--td", "0.9", "--te", "1", *flags,
                                "--side", "extension", "--mesh", "coarse", "--points", "--json"],
@@ -384,8 +387,8 @@ def _column(answer, key):
 def test_a_held_charge_loaded_by_pressure_follows_the_radial_solution_to_its_pressure_maximum():
     """The DE monolayer t^d = 0.9 with the charge Q̄ = 0.3 on its electrodes, inflated by the pressure: the path
     brings Q̄ there at P̄ = 0, then steps P̄ with the charge held (V̄ free).  Its states are the radial ones at that
-    charge (`reproduction.physics.controls`: P̄ and V̄ to 1e-3, found 2e-4), and its pressure maximum, a fold of the stepped
-    load, is the radial one at fixed Q̄ (bracketed by two points of the path; P̄ within 0.3 %)."""
+    charge (`reproduction.physics.controls`: P̄ and V̄ to 1e-3, found 2e-4), and its pressure maximum, a fold of the
+    stepped load, is the radial one at fixed Q̄ (bracketed by two points of the path; P̄ within 0.3 %)."""
     answer, states, (peak,) = _held_path(Loading(control="P", Q=0.3, side="extension", lambda_range=(0.9, 1.8)))
     assert answer["fixed"] == {"Q": 0.3} and peak["kind"] == "maximum"
     for key in ("P", "V"):

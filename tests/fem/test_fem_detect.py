@@ -18,9 +18,9 @@ import pytest
 pytest.importorskip("dolfinx", reason="the finite elements need Debian's python3-dolfinx")
 pytestmark = pytest.mark.fem
 
-from reproduction.physics import radial, stability  # noqa: E402
 from reproduction.errors import ConvergenceError, InputError  # noqa: E402
 from reproduction.fem.axisymmetric.detect import LOCATE_TOL, detect  # noqa: E402
+from reproduction.physics import radial, stability  # noqa: E402
 from reproduction.scene import FemSettings, Geometry, Loading, Material, Scene  # noqa: E402
 
 MAT = Material(mu_ratio=10.0)

@@ -8,11 +8,10 @@ import pytest
 pytest.importorskip("dolfinx", reason="the finite elements need Debian's python3-dolfinx")
 pytestmark = pytest.mark.fem
 
-import ufl  # noqa: E402
 import dolfinx.fem.petsc  # noqa: E402
+import ufl  # noqa: E402
 
 from reproduction import continuation  # noqa: E402
-from reproduction.physics import radial
 from reproduction.errors import ConvergenceError, InputError  # noqa: E402
 from reproduction.fem import compat  # noqa: E402
 from reproduction.fem.axisymmetric.eigen import EigenSolver, dominant_mode, legendre_coefficients  # noqa: E402
@@ -20,6 +19,7 @@ from reproduction.fem.axisymmetric.mesh import AXIS, DE, ELASTIC, INNER, INTERFA
 from reproduction.fem.axisymmetric.model import BalloonModel, ModelOptions  # noqa: E402
 from reproduction.fem.axisymmetric.problem import BalloonProblem  # noqa: E402
 from reproduction.fem.newton import NewtonSolver  # noqa: E402
+from reproduction.physics import radial  # noqa: E402
 from reproduction.scene import Geometry, Material  # noqa: E402
 
 BILAYER = Geometry(0.9, 0.9)
@@ -99,7 +99,8 @@ def test_pressure_potential_gives_the_follower_traction():
     N = ufl.FacetNormal(model.msh)
     P = model.P.value
     follower = compat.form(P * ufl.dot((1 + u[0] / X[0]) * cof * N, v) * 2 * math.pi * X[0] * model.ds(INNER))
-    pressure_part = compat.form(ufl.derivative(-model.P * (model.cavity_volume_form), model.w, ufl.TestFunction(model.W)))
+    pressure_part = compat.form(ufl.derivative(-model.P * (model.cavity_volume_form), model.w,
+                                               ufl.TestFunction(model.W)))
     a = dolfinx.fem.petsc.assemble_vector(follower)
     b = dolfinx.fem.petsc.assemble_vector(pressure_part)
     a.axpy(-1.0, b)

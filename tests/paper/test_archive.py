@@ -10,8 +10,8 @@ import pytest
 @pytest.fixture
 def archive_module(tmp_path, monkeypatch):
     monkeypatch.setenv("REPRODUCTION_FIGURES_OUT", str(tmp_path / "out"))
-    import figures.output
     import figures.archive
+    import figures.output
     importlib.reload(figures.output)
     module = importlib.reload(figures.archive)
     monkeypatch.setattr(module, "DIST", tmp_path / "dist")
@@ -30,11 +30,13 @@ def test_archive_holds_figures_manifest_and_record(archive_module, tmp_path):
     assert path.name.startswith("reproduction-archive-") and path.suffixes[-2:] == [".tar", ".gz"]
     with tarfile.open(path) as tar:
         names = {m.name.split("/", 1)[1] for m in tar.getmembers()}
-        manifest = json.loads(tar.extractfile([m for m in tar.getmembers() if m.name.endswith("manifest.json")][0]).read())
+        manifest = json.loads(tar.extractfile([m for m in tar.getmembers()
+                                               if m.name.endswith("manifest.json")][0]).read())
         record = tar.extractfile([m for m in tar.getmembers() if m.name.endswith("REPRODUCTION.md")][0]).read().decode()
     assert {"figures/fig99.csv", "REPRODUCTION.md", "claims.json", "manifest.json"} <= names
     assert set(manifest["sha256"]) == names - {"manifest.json"}
-    assert {"python", "numpy", "scipy", "matplotlib", "dolfinx", "petsc4py", "slepc4py", "gmsh"} <= set(manifest["versions"])
+    assert ({"python", "numpy", "scipy", "matplotlib", "dolfinx", "petsc4py", "slepc4py", "gmsh"}
+            <= set(manifest["versions"]))
     assert "make archive" in manifest["rebuild"]
     assert "| Fig. 3 |" in record and "reproduced" in record
     assert archive_module.verify(path) == []

@@ -13,6 +13,17 @@ def context(tmp_path_factory):
     return Context(Store(tmp_path_factory.mktemp("claims-store")), mesh="coarse")
 
 
+def test_the_registry_lists_the_sections_in_the_papers_order():
+    """Keys unique (the archive's rows and the test ids), and the claims of each section together, the sections in
+    the paper's order (4.2.1, 4.2.2, 4.2.3, 5.3)."""
+    keys = [c.key for c in CLAIMS]
+    assert len(set(keys)) == len(keys)
+    sections = [c.compute.__module__.rpartition(".")[2] for c in CLAIMS]
+    order = list(dict.fromkeys(sections))
+    assert order == ["elastic_monolayers", "de_monolayers", "bilayers", "postbuckling"]
+    assert sections == sorted(sections, key=order.index)
+
+
 @pytest.mark.parametrize("claim", [pytest.param(c, marks=pytest.mark.slow) if c.slow else c for c in CLAIMS],
                          ids=[c.key for c in CLAIMS])
 def test_claim(claim, context):
@@ -30,15 +41,15 @@ def test_fig6_traced_curves_agree_with_the_claims_fresh_searches(context):
     compression, V̄ = 0.3 in extension, both in the claims' store once the claims ran).  There the traced first
     root is the fresh one, mode and stretch, to 1e-8 (each a root of the same function to 1e-10)."""
     from reproduction import paper
-    from reproduction.paper.claims import _traced
+    from reproduction.paper.claims import traced
 
     for V, side, key in ((0.1, "compression", "critical_in_modes"), (0.3, "extension", "critical")):
-        envelope = _traced(context, "fig06", (V, side))["envelope"]
+        envelope = traced(context, "fig06", (V, side))["envelope"]
         for td in paper.FIG6_SAMPLES:
             scene = (paper.de_monolayer(td, V, side) if side == "compression" else paper.de_monolayer(td, V)
                      if td == paper.FIG5_TD else paper.de_monolayer(td, V, side, paper.PAPER_SEARCH))
             fresh = context.stability(scene, side)[key]
-            traced = [e for e in envelope if e["td"] == pytest.approx(td, abs=1e-12)]
-            assert len(traced) == 1, f"t^d = {td}: {len(traced)} traced points"
-            assert traced[0]["m"] == fresh["m"]
-            assert traced[0]["lambda_i"] == pytest.approx(fresh["lambda_i"], abs=1e-8)
+            found = [e for e in envelope if e["td"] == pytest.approx(td, abs=1e-12)]
+            assert len(found) == 1, f"t^d = {td}: {len(found)} traced points"
+            assert found[0]["m"] == fresh["m"]
+            assert found[0]["lambda_i"] == pytest.approx(fresh["lambda_i"], abs=1e-8)

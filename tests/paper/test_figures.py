@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reproduction.physics import impedance, stability, thresholds
+from reproduction.physics import modes, stability, thresholds
 from reproduction.scene import Geometry, Material, Scene
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -59,13 +59,13 @@ def test_mode_shape_is_the_null_vector_and_decays_in_thick_walls():
     m = 9 wrinkle is confined to the inner face while a thin wall's m = 5 moves the whole wall."""
     thick = stability.loading_path(Geometry(1.0, 0.4), Material(), "P", 0.0, "compression")
     lam = stability.first_roots([thick], 9)[0]
-    shape = impedance.mode_shape(thick.states([lam]), 9)
+    shape = modes.mode_shape(thick.states([lam]), 9)
     assert max(np.max(np.hypot(shape.U_r[k], shape.U_theta[k])) for k in shape.r) == pytest.approx(1.0)
     assert shape.surface_ratio() < 0.01
     assert shape.r["elastic"][0] == pytest.approx(shape.r_i) and shape.r["elastic"][-1] == pytest.approx(shape.r_o)
     thin = stability.loading_path(Geometry(1.0, 0.9), Material(), "P", 0.0, "compression")
     lam = stability.first_roots([thin], 5)[0]
-    assert impedance.mode_shape(thin.states([lam]), 5).surface_ratio() > 0.9
+    assert modes.mode_shape(thin.states([lam]), 5).surface_ratio() > 0.9
 
 
 def test_bilayer_shape_is_continuous_at_the_interface():
@@ -73,7 +73,7 @@ def test_bilayer_shape_is_continuous_at_the_interface():
     path = stability.loading_path(g, mat, "P", 0.3, "compression")
     lam = stability.first_roots([path], 4)[0]
     for reading in ("grounded-interface", "passive-coating"):
-        shape = impedance.mode_shape(path.states([lam]), 4, reading)
+        shape = modes.mode_shape(path.states([lam]), 4, reading)
         assert shape.r["de"][-1] == pytest.approx(shape.r["elastic"][0], rel=1e-12)
         assert shape.U_r["de"][-1] == pytest.approx(shape.U_r["elastic"][0], abs=1e-12)
         assert shape.U_theta["de"][-1] == pytest.approx(shape.U_theta["elastic"][0], abs=1e-12)

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from reproduction.physics import breakdown, controls
 from reproduction import pipeline
 from reproduction.errors import InputError
+from reproduction.physics import breakdown, controls
 from reproduction.scene import Geometry, Loading, Material, Scene, StabilitySettings
 
 GENT = Material()
@@ -19,7 +19,7 @@ VOLTAGE = Loading(control="V", P=0.0)
 
 def thresholds_of(loading, g=DE, mat=GENT, bifurcation=None):
     path = controls.loading_path(loading, g, mat, "extension")
-    return path, breakdown.thresholds(path, loading, g, mat, bifurcation)
+    return path, breakdown.breakdown_limits(path, loading, g, mat, bifurcation)
 
 
 @pytest.mark.parametrize("k", [0.0, 1.0])
@@ -112,7 +112,8 @@ def test_the_pipeline_ends_the_path_at_breakdown():
         answers[EB] = pipeline.run(scene, quiet=True)
     first = answers[1.0]["stability"]["extension"]
     assert first["failure"]["type"] == "breakdown before bifurcation" and first["critical"] is None
-    assert first["end"] == pytest.approx(first["failure"]["lambda_i"], abs=1e-12) and first["failure"]["E"] == pytest.approx(1.0)
+    assert (first["end"] == pytest.approx(first["failure"]["lambda_i"], abs=1e-12)
+            and first["failure"]["E"] == pytest.approx(1.0))
     assert first["failure"]["bifurcation"]["lambda_i"] == pytest.approx(1.300512, abs=1e-6)
     assert answers[1.0]["limit_points"]["failure"]["extension"]["type"] == "I"   # radial only: no bifurcation known
     necks = answers[1.5]["stability"]["extension"]

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from reproduction.physics import controls, radial
 from reproduction import pipeline
 from reproduction.errors import InputError
+from reproduction.physics import controls, radial
 from reproduction.scene import FemSettings, Geometry, Loading, Material, Scene, StabilitySettings
 
 GENT = Material()

@@ -21,12 +21,13 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import example, given, settings, strategies as st
-from strategies import walls
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
 from scipy.optimize import brentq
+from strategies import walls
 
-from reproduction.physics import impedance, radial, shooting, stability, stroh
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.physics import impedance, radial, shooting, stability, stroh
 from reproduction.scene import Geometry, Material
 
 GENT = Material()

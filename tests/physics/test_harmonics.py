@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from reproduction.physics import harmonics
 from reproduction.errors import InputError
+from reproduction.physics import harmonics
 
 
 def test_real_harmonics_are_orthonormal():

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from reproduction.physics import impedance, radial, shooting, stability, stroh
 from reproduction.errors import InputError
+from reproduction.physics import impedance, modes, radial, shooting, stability, stroh
 from reproduction.scene import Geometry, Material
 
 D = np.diag([1.0, 1.0, -1.0])
@@ -106,9 +106,9 @@ def test_bad_mode_and_reading_are_refused():
 def test_mode_shape_closes_the_interface_only_at_the_root(geometry, material, control, fixed, side, m, electrical):
     path = stability.loading_path(geometry, material, control, fixed, side)
     lam = stability.first_roots([path], m, electrical)[0]
-    shape = impedance.mode_shape(path.states(np.array([lam])), m, electrical)
+    shape = modes.mode_shape(path.states(np.array([lam])), m, electrical)
     assert shape.interface_residual < 1e-9
-    assert impedance.mode_shape(path.states(np.array([lam * 1.01])), m, electrical).interface_residual > 1e-5
+    assert modes.mode_shape(path.states(np.array([lam * 1.01])), m, electrical).interface_residual > 1e-5
     inner = "de" if "de" in shape.r else "elastic"
     assert all(np.all(np.diff(r) > 0) for r in shape.r.values())
     assert shape.r[inner][0] == pytest.approx(path.states(np.array([lam])).r_i[0]) and shape.U_r[inner][0] > 0
@@ -146,8 +146,8 @@ def test_blocks_of_steps_carry_z_as_the_single_steps_do():
             assert m < 40 or sweep.n[0] != sweep.n[1]                        # then one member is padded
             pad = np.arange(sweep.propagators.shape[1]) >= sweep.n.min()
             short = int(np.argmin(sweep.n))
-            assert np.array_equal(sweep.propagators[short, pad], np.broadcast_to(np.eye(len(indices)),
-                                                                                 (pad.sum(), len(indices), len(indices))))
+            assert np.array_equal(sweep.propagators[short, pad],
+                                  np.broadcast_to(np.eye(len(indices)), (pad.sum(), len(indices), len(indices))))
             Z1, s1, l1 = impedance.sweep_impedance(sweep.propagators, Z0)
             Z2, s2, l2 = impedance.layer_impedance(states, M, layer, indices, Z0)
             assert np.array_equal(s1, s2)

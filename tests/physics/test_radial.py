@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from reproduction.physics import radial
 from reproduction.errors import InputError
+from reproduction.physics import radial
 from reproduction.scene import Geometry, Material
 
 GENT = Material()

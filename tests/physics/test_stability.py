@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from reproduction.physics import radial, stability
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.physics import radial, stability
 from reproduction.scene import Geometry, Material
 
 GENT = Material()
@@ -130,7 +130,7 @@ def test_scene_stability_reads_the_scene():
 
     scene = Scene(Geometry(0.9, 1.0), GENT, Loading(control="P", V=0.3, side="both"), asks=("stability",),
                   stability=StabilitySettings(modes=(1, 5)))
-    result = pipeline.stability(scene)
+    result = pipeline.stability_answer(scene)
     assert set(result) == {"compression", "extension"}
     assert result["compression"]["critical"]["m"] == 5
     assert result["extension"]["critical"]["m"] == 1

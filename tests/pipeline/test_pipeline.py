@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 
 from reproduction import paper, pipeline
-from reproduction.paper.claims import CLAIMS, Context
 from reproduction.cli import main
+from reproduction.paper.claims import CLAIMS, Context
 from reproduction.scene import Scene
 from reproduction.store import Store
 

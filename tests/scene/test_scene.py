@@ -1,14 +1,23 @@
 """Scenes validate themselves, are immutable, serialise, and decide which physics is present."""
 
 import dataclasses
-import re
 import math
+import re
 
 import pytest
 
 from reproduction.errors import InputError
-from reproduction.scene import (FemSettings, Geometry, Loading, Material, PostbucklingSettings, Scene,
-                                StabilitySettings, WhichBranchSettings, default)
+from reproduction.scene import (
+    FemSettings,
+    Geometry,
+    Loading,
+    Material,
+    PostbucklingSettings,
+    Scene,
+    StabilitySettings,
+    WhichBranchSettings,
+    default,
+)
 
 
 def bilayer(**loading):

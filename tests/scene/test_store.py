@@ -7,7 +7,7 @@ import multiprocessing
 import numpy as np
 import pytest
 
-from reproduction import pipeline
+from reproduction import pipeline, pool
 from reproduction.scene import Geometry, Loading, Material, Scene, StabilitySettings
 from reproduction.store import Store, code_version, key_of, label_of, plain
 
@@ -94,7 +94,7 @@ def _fail_on_third(item):
 def test_an_interrupted_map_keeps_what_finished_and_leaves_no_worker():
     kept = {}
     with pytest.raises(RuntimeError, match="interrupted"):
-        pipeline.parallel_map(_fail_on_third, [0, 1, 2, 3, 4], 2, "demo", on_result=kept.__setitem__)
+        pool.parallel_map(_fail_on_third, [0, 1, 2, 3, 4], 2, "demo", on_result=kept.__setitem__)
     assert kept == {0: 0, 1: 1, 2: 4}
     assert multiprocessing.active_children() == []
 

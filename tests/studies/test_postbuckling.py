@@ -25,11 +25,11 @@ pytest.importorskip("dolfinx", reason="the finite elements need Debian's python3
 from reproduction import continuation, pipeline  # noqa: E402
 from reproduction.errors import InputError  # noqa: E402
 from reproduction.fem.axisymmetric import analysis  # noqa: E402
-from reproduction.studies import postbuckling as pb
 from reproduction.fem.axisymmetric.analysis import bifurcated, departure  # noqa: E402
 from reproduction.fem.axisymmetric.problem import ramp  # noqa: E402
 from reproduction.paper import KOITER_DELTAS, postbuckling_scene  # noqa: E402
 from reproduction.store import Store  # noqa: E402
+from reproduction.studies import postbuckling as pb
 
 pytestmark = pytest.mark.fem
 A_STOP = 0.12

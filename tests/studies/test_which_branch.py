@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from reproduction.physics import harmonics
 from reproduction.errors import InputError
+from reproduction.physics import harmonics
 from reproduction.studies import which_branch as branches3d
 
 
@@ -121,7 +121,7 @@ def test_which_branch_is_an_ask_of_a_scene_kept_in_the_store(tmp_path, monkeypat
 
     calls = []
 
-    def fake(scene, side, log=None, memo=None):
+    def fake(scene, side, log=None, memo=None, critical_of=None):
         calls.append((side, scene.which_branch))
         return {"m": 5, "dofs": 100, "mesh": "coarse", "seconds": 1.0, "imperfection": scene.which_branch.imperfection,
                 "detection": {"P": -0.05, "m": 5, "multiplicity": 11},
@@ -136,7 +136,8 @@ def test_which_branch_is_an_ask_of_a_scene_kept_in_the_store(tmp_path, monkeypat
     scene = Scene.from_toml(MONOLAYER_SCENE + "seeds = [4]\nimperfection = 2e-4\n")
     first = pipeline.run(scene, Store(tmp_path / "store"), quiet=True)
     again = pipeline.run(scene, Store(tmp_path / "store"), quiet=True)
-    assert first["which_branch"] == again["which_branch"] and first["which_branch"]["compression"]["imperfection"] == 2e-4
+    assert first["which_branch"] == again["which_branch"]
+    assert first["which_branch"]["compression"]["imperfection"] == 2e-4
     assert calls == [("compression", scene.which_branch)] and scene.which_branch.seeds == (4,)
     assert "SLEPc eigenvalues" in first["physics"]["solvers"] and "impedance" not in first["physics"]["solvers"]
     pipeline.run(scene.replace(which_branch={"imperfection": 1e-4}), Store(tmp_path / "store"), quiet=True)

@@ -12,8 +12,11 @@ import math
 
 import numpy as np
 
-from reproduction.errors import ConvergenceError, InputError
 from reproduction.continuation.imperfection import LimitPointFit, fit_limit_points
+from reproduction.errors import ConvergenceError, InputError
+from reproduction.fem.axisymmetric.mesh import INNER, OUTER
+from reproduction.physics import impedance
+from reproduction.scene import Material
 
 #: Amplitude beyond which a point counts as bifurcated (a hundred times the paper's delta A).
 BIFURCATED_AMPLITUDE = 1e-3
@@ -68,9 +71,9 @@ def limit_point(result) -> float:
 
 def koiter_fit(runs, kind: str = "transcritical") -> dict:
     """Koiter's law fitted to the limit points of imperfect runs of one sign (`postbuckling.BranchRun`s with
-    different delta A; `reproduction.continuation.imperfection.fit_limit_points`): {"delta", "P_fold", "fit"}.  fit.P_c is
-    the threshold of the discrete model without imperfection, fit.eps the imperfection the perfect mesh already
-    has in the critical mode."""
+    different delta A; `reproduction.continuation.imperfection.fit_limit_points`): {"delta", "P_fold", "fit"}.
+    fit.P_c is the threshold of the discrete model without imperfection, fit.eps the imperfection the perfect mesh
+    already has in the critical mode."""
     deltas = [run.delta_A for run in runs]
     if any(d is None for d in deltas):
         raise InputError("koiter_fit: the runs must be imperfect (delta A given), not switched")
@@ -102,7 +105,8 @@ def stability_stretches(result) -> list[dict]:
     starts = [0] + [k for k in range(1, len(n)) if n[k] != n[k - 1]]
     ends = starts[1:] + [len(n)]
     return [{"n_unstable": int(n[a]), "stable": bool(n[a] == 0), "first": a, "last": b - 1, "P_first": float(P[a]),
-             "P_last": float(P[b - 1]), "A_first": float(A[a]), "A_last": float(A[b - 1])} for a, b in zip(starts, ends)]
+             "P_last": float(P[b - 1]), "A_first": float(A[a]), "A_last": float(A[b - 1])}
+            for a, b in zip(starts, ends)]
 
 
 def nearest(result, A: float) -> int:
@@ -125,8 +129,6 @@ def instability_report(problem, x: np.ndarray, p: float) -> dict:
     the share of that surface's nodes carrying more than a quarter of the peak (a few nodes: a mode on the
     element scale, i.e. a surface instability that only the mesh resolves, such as the creasing of a strongly
     compressed face), and the smallest in-plane principal stretch of the wall with where it is (serial)."""
-    from reproduction.fem.axisymmetric.mesh import INNER, OUTER
-
     model = problem.model
     if model.comm.size != 1:
         raise InputError("instability_report runs on one process")
@@ -168,9 +170,6 @@ def half_space_function(stretch, hoop, field, pressure, gent: float) -> np.ndarr
     pressure P̄/mu', field/sqrt(mu')).  Checks (tests/test_postbuckling.py): the equibiaxial state maps onto
     itself, and plane strain (lambda_t = 1, neo-Hookean, no load) has Biot's root lambda_w = 0.5437.
     Arrays broadcast; the sign changes where the face becomes unstable to wrinkles of every short wavelength."""
-    from reproduction.physics import impedance
-    from reproduction.scene import Material
-
     lam_w, lam_t, d, P = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (stretch, hoop, field, pressure)))
     out = np.empty(lam_w.shape)
     for index in np.ndindex(lam_w.shape):  # one equivalent material per state

@@ -31,6 +31,7 @@ from mpi4py import MPI
 from reproduction.errors import InputError
 from reproduction.fem.axisymmetric import controls
 from reproduction.fem.axisymmetric.controls import VOLUME_UNIT
+from reproduction.fem.axisymmetric.problem import natural_to
 
 #: control -> the name of its parameter (the load it frees: `controls.FREED`)
 PARAMETER = {"Q": "Q", "gas": "gas_amount", "volume": "volume"}
@@ -207,9 +208,7 @@ class ControlledProblem:
 
 def holding(base, control: str, value: float, step: str, reservoir: float = 0.0, quiet: bool = True):
     """The path that steps `step` (P̄ at a held charge, V̄ at a held gas amount or volume) from the model's state, the
-    control's parameter first brought there to `value` (`continuation_problem.natural_to`; the other load held: at
+    control's parameter first brought there to `value` (`problem.natural_to`; the other load held: at
     zero of the stepped one a charge-controlled path has no fold, nor a gas one without a reservoir)."""
-    from reproduction.fem.axisymmetric.problem import natural_to
-
     natural_to(ControlledProblem(base, control, reservoir), value, PARAMETER[control], quiet)
     return ControlledProblem(base, control, reservoir, step=step)

@@ -2,13 +2,13 @@
 
 Independent of the impedance method: only the model, the continuation and SLEPc are used.
 
-The path.  The model (`continuation_problem.BalloonProblem`) is followed by the project's one continuation engine,
+The path.  The model (`problem.BalloonProblem`) is followed by the project's one continuation engine,
 `reproduction.continuation.pseudo_arclength`, in the load the scene's loading controls: P̄ at fixed V̄
 (control "P"; V̄ is first ramped at P̄ = 0) or V̄ at fixed P̄ (control "V"; P̄ first ramped at V̄ = 0).  The
 arclength passes the snap-through folds of either load.  Beyond the paper, the charge Q̄ at fixed P̄, the gas
 amount n̄ or the cavity volume v̄ at fixed V̄ (controls "Q", "gas", "volume", from zero charge or gas or the
-load-free volume: `fem.controlled_problem`), and P̄ at a held charge or V̄ at a held gas amount (scenes with control
-P and a charge, or control V and a gas amount: `controlled_problem.holding`); a control changes the stability
+load-free volume: `controlled`), and P̄ at a held charge or V̄ at a held gas amount (scenes with control
+P and a charge, or control V and a gas amount: `controlled.holding`); a control changes the stability
 along m = 0 only, so there the modes' test functions are m >= 1 only, the folds are the stepped load's (bracketed
 by the continuation) and the normal form is the bordered one (`normal_form.koiter`: its second-order correction
 has m = 0 content, which the control changes).  The path ends where the mean inner stretch
@@ -47,18 +47,17 @@ import numpy as np
 from mpi4py import MPI
 
 from reproduction import continuation
-from reproduction.physics import radial
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.fem.axisymmetric import normal_form
+from reproduction.fem.axisymmetric.controlled import ControlledProblem, holding
+from reproduction.fem.axisymmetric.problem import BalloonProblem, model_for, ramp
+from reproduction.fem.output import write_states
+from reproduction.physics.radial import stretch_window
 from reproduction.scene import INFLATING_CONTROLS
 
 #: A near miss: the eigenvalue's local minimum is below this fraction of the largest magnitude it had on the path.
 NEAR_MISS = 0.05
 LOCATE_TOL = 1e-8
-
-
-def stretch_window(scene) -> tuple[float, float]:
-    """The window of lambda_bar: the material's stretch range, within `loading.lambda_range` if given."""
-    return radial.stretch_range(scene.geometry, scene.material, scene.loading.lambda_range)
 
 
 def _check(scene, side: str) -> None:
@@ -88,8 +87,6 @@ def classify(found: continuation.Located, problem, direction: float, forms=None)
     """A located event as plain data: a fold (m = 0) or a bifurcation (m >= 1, with its purity, its Koiter normal
     form `normal_form` and `kind`: transcritical, pitchfork-subcritical or pitchfork-supercritical;
     `reproduction.fem.axisymmetric.normal_form`), `direction` the sign of the load's change along the path there."""
-    from reproduction.fem.axisymmetric import normal_form
-
     m, d = int(found.label), found.data
     out = {"P": float(d["P"]), "V": float(d["V"]), "lambda_i": float(d["lambda_bar"]),
            "eigenvalue_gap": abs(float(found.value)), "sign_change": found.kind != "near miss",
@@ -151,9 +148,7 @@ def detect(scene, side: str, log=None, xdmf: str | None = None, comm=MPI.COMM_WO
         if not lo <= event.data["lambda_bar"] <= hi or (event.label == "0" and event.kind == "near miss"):
             continue  # outside the window, or a flat stretch of the load (not a fold)
         if event.label != "0" and forms is None:
-            from reproduction.fem.axisymmetric.normal_form import NormalForm
-
-            forms = NormalForm(model)
+            forms = normal_form.NormalForm(model)
         heading = float(np.sign(result.branch[event.index].data["tangent_p"]))
         found = classify(event, problem, heading, forms)
         (folds if event.label == "0" else bifurcations).append(found)
@@ -167,8 +162,6 @@ def detect(scene, side: str, log=None, xdmf: str | None = None, comm=MPI.COMM_WO
                  if lo <= pt.data["lambda_bar"] <= hi]
     status = _status(result, bifurcations, f.max_bifurcations, lo, hi, load)
     if xdmf and first is not None:
-        from reproduction.fem.output import write_states
-
         pair = min((q for q in problem.spectrum(first.x, first.p).pairs if q.mode == int(first.label)),
                    key=lambda q: abs(q.value))
         state = problem.split(first.x)[0] if controlled else first.x
@@ -204,9 +197,6 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
     """Follow the perfect mesh's fundamental path of `scene` on `side` from the load-free start (the fixed load
     ramped first) until the stretch window ends or the bifurcations `detect` looks for are found (`log(text)`
     takes the set-up line; `quiet`: no progress lines)."""
-    from reproduction.fem.axisymmetric.problem import BalloonProblem, model_for, ramp
-    from reproduction.fem.axisymmetric.controlled import ControlledProblem, holding
-
     _check(scene, side)
     ld, f = scene.loading, scene.fem
     load = ld.control

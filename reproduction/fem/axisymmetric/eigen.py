@@ -24,12 +24,11 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+import dolfinx.fem.petsc
 import numpy as np
 from mpi4py import MPI
 from scipy.integrate import trapezoid
 from slepc4py import SLEPc
-
-import dolfinx.fem.petsc
 
 from reproduction.fem.axisymmetric.mesh import INNER, OUTER
 from reproduction.fem.newton import mumps_ldlt

@@ -25,6 +25,8 @@ import numpy as np
 from mpi4py import MPI
 
 from reproduction.errors import InputError
+from reproduction.fem import compat
+from reproduction.physics import harmonics
 
 
 def legendre(msh, m: int, amplitude: float) -> None:
@@ -38,7 +40,7 @@ def legendre(msh, m: int, amplitude: float) -> None:
 
 
 def impedance(msh, geometry, shape, state, amplitude: float) -> None:
-    """Move the mesh nodes by amplitude times the impedance method's mode `shape` (`impedance.ModeShape`) of the
+    """Move the mesh nodes by amplitude times the impedance method's mode `shape` (`modes.ModeShape`) of the
     radially symmetric `state` (`radial.RadialState`) at the threshold."""
     x = msh.geometry.x
     R = np.hypot(x[:, 0], x[:, 1])
@@ -65,11 +67,9 @@ def impedance(msh, geometry, shape, state, amplitude: float) -> None:
 def field(model, values: np.ndarray, amplitude: float) -> None:
     """Move the mesh nodes by amplitude times the displacement part of `values` (owned W-values of the model,
     e.g. a SLEPc eigenvector), taken at the vertices."""
+    import dolfinx.fem as fem
     from scipy.spatial import cKDTree
 
-    import dolfinx.fem as fem
-
-    from reproduction.fem import compat
 
     w = fem.Function(model.W)
     w.x.array[: len(values)] = values
@@ -88,8 +88,6 @@ def harmonic(msh, coefficients: np.ndarray, amplitude: float) -> None:
     """Move the nodes of a 3D mesh by amplitude f(X/|X|) X/|X|, f = sum_k c_k Y_lk of one degree l
     (`harmonics.field`, orthonormal Y_lk: the RMS of f over the sphere is |c|/sqrt(4 pi)).  Call the model's
     `refresh_reference` afterwards."""
-    from reproduction.physics import harmonics
-
     x = msh.geometry.x
     R = np.linalg.norm(x, axis=1)
     if np.any(R == 0):

@@ -33,14 +33,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-import ufl
-from mpi4py import MPI
-from petsc4py import PETSc
-
 import dolfinx
 import dolfinx.fem.petsc
+import numpy as np
+import ufl
 from dolfinx import fem
+from mpi4py import MPI
+from petsc4py import PETSc
 
 from reproduction.errors import InputError
 from reproduction.fem import compat, constitutive
@@ -66,8 +65,9 @@ class ModelOptions:
 
 
 class LoadedModel:
-    """The loads and the assembled scalars of a model (axisymmetric or 3D): P̄ and V̄ as dolfinx Constants
-    `P`, `V`, the forms `forms[name]`, the cavity volume and its reference value, the MPI communicator `comm`."""
+    """What the axisymmetric and the 3D model share: the loads P̄ and V̄ as dolfinx Constants `P`, `V`, the
+    assembled scalars of the forms `forms[name]` (the cavity volume and its reference value, the energy) over the
+    MPI communicator `comm`, and the state `w` in the mixed space `W` as plain data (its owned entries)."""
 
     # --- loads ----------------------------------------------------------------------------------------
     def set_loads(self, P: float | None = None, V: float | None = None) -> None:
@@ -96,6 +96,39 @@ class LoadedModel:
         `volume`: the current cavity volume if already assembled."""
         volume = self.cavity_volume() if volume is None else volume
         return (volume / self.reference_cavity_volume) ** (1.0 / 3.0)
+
+    def energy(self) -> float:
+        return self.scalar("energy")
+
+    def _min_max(self, values: np.ndarray) -> tuple[float, float]:
+        """(min, max) of the ranks' local values over the communicator."""
+        lo = self.comm.allreduce(values.min() if values.size else np.inf, op=MPI.MIN)
+        hi = self.comm.allreduce(values.max() if values.size else -np.inf, op=MPI.MAX)
+        return lo, hi
+
+    # --- the unknowns: the mixed space W and the state w in it ----------------------------------------------
+    @property
+    def n_dofs(self) -> int:
+        return self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
+
+    @property
+    def n_owned(self) -> int:
+        return self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
+
+    @property
+    def n_local(self) -> int:
+        imap = self.W.dofmap.index_map
+        return (imap.size_local + imap.num_ghosts) * self.W.dofmap.index_map_bs
+
+    # --- state as plain data (a branch stores these) -----------------------------------------------------
+    def get_state(self) -> np.ndarray:
+        """The owned entries of the state (ghosts follow from them)."""
+        return self.w.x.array[: self.n_owned].copy()
+
+    def set_state(self, values: np.ndarray) -> None:
+        """Set the state from owned entries (or owned + ghost entries, whose ghosts are then refreshed)."""
+        self.w.x.array[: self.n_owned] = values[: self.n_owned]
+        self.w.x.scatter_forward()
 
 
 class BalloonModel(LoadedModel):
@@ -251,19 +284,6 @@ class BalloonModel(LoadedModel):
         X, x = self.surface_vertices(INNER)
         return self._min_max(np.hypot(x[:, 0], x[:, 1]) / np.hypot(X[:, 0], X[:, 1]))
 
-    def _min_max(self, values: np.ndarray) -> tuple[float, float]:
-        """(min, max) of the ranks' local values over the communicator."""
-        lo = self.comm.allreduce(values.min() if values.size else np.inf, op=MPI.MIN)
-        hi = self.comm.allreduce(values.max() if values.size else -np.inf, op=MPI.MAX)
-        return lo, hi
-
-    def energy(self) -> float:
-        return self.scalar("energy")
-
-    @property
-    def n_dofs(self) -> int:
-        return self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
-
     # --- the rigid translation ------------------------------------------------------------------------
     def translation_shift(self) -> float:
         """c such that int rho (u_2 - c) dX = 0 for the current state."""
@@ -342,17 +362,3 @@ class BalloonModel(LoadedModel):
             values[name] = f.x.array[:n].copy()
         out = {"X": np.column_stack([values.pop("X1"), values.pop("X2")])}
         return {**out, **values}
-
-    # --- state as plain data (a branch stores these) -----------------------------------------------------
-    def get_state(self) -> np.ndarray:
-        """The owned entries of the state (ghosts follow from them)."""
-        return self.w.x.array[: self.n_owned].copy()
-
-    def set_state(self, values: np.ndarray) -> None:
-        """Set the state from owned entries (or owned + ghost entries, whose ghosts are then refreshed)."""
-        self.w.x.array[: self.n_owned] = values[: self.n_owned]
-        self.w.x.scatter_forward()
-
-    @property
-    def n_owned(self) -> int:
-        return self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs

@@ -19,7 +19,7 @@ and dD2Π/dp is a central difference, exact because Π is linear in P̄ and quad
 mirror symmetry of the mesh makes a3 vanish to rounding; `kind` calls the point transcritical only where the cubic
 term outweighs the quartic one at amplitudes above `AMPLITUDE_RESOLUTION`, and a pitchfork subcritical when its
 branch bends back to the loads the path has passed.  Along a path that steps a charge, a gas amount or a volume
-(`controlled_problem.ControlledProblem`) the same coefficients come from the bordered system of the control
+(`controlled.ControlledProblem`) the same coefficients come from the bordered system of the control
 (`koiter`; docs/incremental.md §10), and p is the control's parameter.
 """
 
@@ -27,12 +27,12 @@ from __future__ import annotations
 
 import numpy as np
 import ufl
-from mpi4py import MPI
-
 from dolfinx import fem
+from mpi4py import MPI
 
 from reproduction.fem import compat
 from reproduction.fem.axisymmetric.mesh import OUTER
+from reproduction.fem.newton import NewtonSolver
 
 #: Below this amplitude (in R_o; phi has max |u_R| = 1) a cubic term is not resolved: a bifurcation whose cubic
 #: term matters only below it is a pitchfork (a tenth of the paper's imperfection delta A = 1e-5).
@@ -62,19 +62,18 @@ class NormalForm:
         """The assembled linear form with the entries of the constrained dofs zeroed (the axis, the potential's
         Dirichlet dofs; not the pin, which is no constraint: the form stays orthogonal to the translation), as
         owned entries."""
-        from reproduction.fem.newton import NewtonSolver
-
         NewtonSolver.assemble_vector(self.forms[name], out)
         compat.set_bc(out, self.model.bcs_free_translation)
         return out.getArray()[: self.model.n_owned].copy()
 
 
-def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float, forms: NormalForm | None = None) -> dict:
+def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float,
+           forms: NormalForm | None = None) -> dict:
     """The normal form at the bifurcation (x, p) of the fundamental branch of `problem`, phi its null vector (owned
     entries, as `EigenSolver` gives it), `direction` the sign of dp along the path there.
 
-    `problem` is a `continuation_problem.BalloonProblem` (p its load, P̄ or V̄) or a
-    `controlled_problem.ControlledProblem` (p the charge, gas amount or volume; x carries the freed load s).  Under
+    `problem` is a `problem.BalloonProblem` (p its load, P̄ or V̄) or a
+    `controlled.ControlledProblem` (p the charge, gas amount or volume; x carries the freed load s).  Under
     a control the second-order correction and the path's tangent solve the bordered system [[K, b], [a^T, c]] of
     the control's equation (docs/incremental.md §10): (v_2, s_2) from the right-hand side -(g, r G)/2, with
     G = d(D2Π[phi, phi])/ds at fixed w and r the row's scale (`ControlledProblem.row_scale`); then
@@ -95,7 +94,7 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float, 
     forms = forms or NormalForm(model)
     dot = lambda a, b: comm.allreduce(float(np.dot(a, b)), op=MPI.SUM)
     phi = np.asarray(phi[: model.n_owned], dtype=float)
-    solve = base.jacobian(w, s)  # K at the critical state, factorised (pinned: see `continuation_problem`)
+    solve = base.jacobian(w, s)  # K at the critical state, factorised (pinned: see `problem`)
     forms.phi.x.array[: model.n_owned] = phi
     forms.phi.x.scatter_forward()
     Mphi = base._mass_block(phi[:, None])[:, 0]
@@ -111,7 +110,7 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float, 
 
     def free(f: np.ndarray) -> np.ndarray:
         """A force orthogonal to phi, zero at the Dirichlet dofs: with f orthogonal to the translation the pinned
-        system then solves K y = f (`continuation_problem.BalloonProblem.stability`)."""
+        system then solves K y = f (`problem.BalloonProblem.stability`)."""
         f = f - Mphi * dot(phi, f) / phi_M_phi
         f[fixed] = 0.0
         return f

@@ -22,8 +22,8 @@ held by the model's pin); the parameter p is one load, P̄ or V̄, the other hel
   under the branch's control).  At a point the continuation has just factorised (its corrector does at every new
   point with `reuse_factorisation`) both come from that factorisation: the LDL^T inertia and inverse subspace
   iteration from the previous point's eigenvectors; elsewhere, and where the two disagree, from the model's SLEPc
-  solver (`reproduction.fem.axisymmetric.eigen.EigenSolver`, made on first use), which also gives the null vector and the
-  Legendre mode of each eigenvector (`spectrum`).
+  solver (`eigen.EigenSolver`, made on first use), which also gives the null vector and the Legendre mode of
+  each eigenvector (`spectrum`).
 
 `model_for(scene)` builds the model a scene describes and `ramp` brings one load to its value by natural
 continuation (the fixed load of a path, before the path itself is followed).
@@ -34,15 +34,23 @@ from __future__ import annotations
 import math
 import time
 
+import dolfinx.fem.petsc
 import numpy as np
 from mpi4py import MPI
 
-import dolfinx.fem.petsc
-
+from reproduction import continuation
 from reproduction.errors import ConvergenceError, InputError
 from reproduction.fem import compat
 from reproduction.fem.axisymmetric import controls
+from reproduction.fem.axisymmetric.eigen import (
+    EigenSolver,
+    free_potential_count,
+    inverse_subspace,
+    legendre_coefficients,
+)
 from reproduction.fem.axisymmetric.mesh import INNER, OUTER
+from reproduction.fem.axisymmetric.model import BalloonModel, ModelOptions
+from reproduction.fem.newton import NewtonSolver
 
 LEGENDRE_COLUMNS = 8
 
@@ -50,8 +58,6 @@ LEGENDRE_COLUMNS = 8
 def model_for(scene, comm=MPI.COMM_WORLD, mesh=None):
     """The axisymmetric model of a scene: its geometry and material, K/mu and mesh (`scene.fem`; `mesh`, a name
     or a `mesh.Density`, overrides it), with potential unknowns only if the scene has an electric field."""
-    from reproduction.fem.axisymmetric.model import BalloonModel, ModelOptions
-
     options = ModelOptions(kappa=scene.fem.K, mesh=scene.fem.mesh if mesh is None else mesh,
                            electric=scene.has_electric_field)
     return BalloonModel(scene.geometry, scene.material, options, comm)
@@ -68,8 +74,6 @@ class BalloonProblem:
 
     def __init__(self, model, parameter: str = "P", newton=None, track: int = 2, nev: int | None = None,
                  sign: float | None = None, holds=(), reservoir: float = 0.0):
-        from reproduction.fem.newton import NewtonSolver
-
         if parameter not in ("P", "V"):
             raise InputError(f"continuation parameter {parameter!r}: expected 'P' or 'V'")
         self.model, self.parameter, self.sign = model, parameter, sign
@@ -96,14 +100,12 @@ class BalloonProblem:
     def eigen(self):
         """The SLEPc solver of the tangent (made on first use)."""
         if self._eigen is None:
-            from reproduction.fem.axisymmetric.eigen import EigenSolver
-
             self._eigen = EigenSolver(self.model, nev=self.nev)
         return self._eigen
 
     def with_parameter(self, parameter: str) -> "BalloonProblem":
         """The same model, solvers and caches with the other load as parameter."""
-        other = object.__new__(BalloonProblem)
+        other = object.__new__(type(self))
         other.__dict__.update(self.__dict__)
         other.parameter = parameter
         return other
@@ -175,8 +177,6 @@ class BalloonProblem:
 
     # --- what a branch records -----------------------------------------------------------------------------
     def observables(self, x, p) -> dict:
-        from reproduction.fem.axisymmetric.eigen import legendre_coefficients
-
         model = self.model
         stability = {"n_unstable": self.stability(x, p)[1]} if self.inertia else {}
         for hold in self.holds:  # the same state under charge, gas or volume control (fem/axisymmetric/controls.py)
@@ -303,8 +303,6 @@ class BalloonProblem:
     def unstable_from_factorisation(self) -> int:
         """The negative eigenvalues of the factorised tangent on the pinned complement of the translation (the
         same count as on any complement, docs/fem.md): the negative pivots less those of the potential block."""
-        from reproduction.fem.axisymmetric.eigen import free_potential_count
-
         if self._free_potential is None:
             self._free_potential = free_potential_count(self.model, self.model.bcs)
         self.jacobian_solve([np.zeros(self.model.n_owned)])  # factorised (a no-op if it is already)
@@ -313,8 +311,6 @@ class BalloonProblem:
     def _from_factorisation(self, last, n_unstable: int) -> tuple | None:
         """(eigenvalues, n_unstable, eigenvectors) from the factorised tangent at the current state, or None
         where SLEPc must answer (see `stability`)."""
-        from reproduction.fem.axisymmetric.eigen import inverse_subspace
-
         start = time.perf_counter()
         comm = self.model.comm
         dot = lambda A, B: comm.allreduce(A.T @ B, op=MPI.SUM)
@@ -398,8 +394,6 @@ def ramp(problem: BalloonProblem, load: str, target: float, quiet: bool = True) 
 def natural_to(problem, target: float, name: str, quiet: bool = True) -> np.ndarray:
     """The state with the problem's own parameter (`problem.p`, named `name`) brought from its current value to
     `target` by natural continuation (three steps at least, halved on failure); the problem is left there."""
-    from reproduction import continuation
-
     start = problem.p
     if target == start:
         return problem.state()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from reproduction.errors import InputError
+from reproduction.fem import compat
 
 
 def deformed_section(problem, x: np.ndarray) -> dict:
@@ -13,7 +14,6 @@ def deformed_section(problem, x: np.ndarray) -> dict:
     int rho u_2 dX = 0 (the section centred on the origin); the problem is left at x."""
     import dolfinx.fem as fem
 
-    from reproduction.fem import compat
 
     model = problem.model
     if model.comm.size != 1:

@@ -2,7 +2,7 @@
 
 Independent of the impedance method: only the 3D model, the continuation's corrector and SLEPc are used.
 
-The path.  After the fixed load is ramped at zero of the stepped one (`continuation_problem.ramp`), the branch
+The path.  After the fixed load is ramped at zero of the stepped one (`problem.ramp`), the branch
 is sampled at points chosen by the mean inner stretch lambda_bar (monotone along the fundamental branch, also
 through a fold of the load).  Each point costs a 3D eigen-solve, so the steps are not the axisymmetric
 detection's small uniform ones: each degree's lowest eigenvalue, extrapolated linearly in lambda_bar from the last
@@ -51,8 +51,12 @@ import numpy as np
 from mpi4py import MPI
 
 from reproduction import continuation
-from reproduction.physics import harmonics, radial
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.fem.axisymmetric.problem import ramp
+from reproduction.fem.output import write_states
+from reproduction.fem.shell.problem import ShellProblem, model_for
+from reproduction.physics import harmonics, radial
+from reproduction.physics.radial import stretch_window
 
 #: relative width in the load of the window in which eigenvalues "cross together" (the multiplicity)
 WINDOW = 0.03
@@ -102,11 +106,6 @@ def _check(scene, side: str) -> None:
         raise InputError(f"side {side!r}: expected compression or extension")
     if ld.control == "V" and side != "extension":
         raise InputError("a voltage-controlled path only inflates: side must be extension")
-
-
-def stretch_window(scene) -> tuple[float, float]:
-    """The window of lambda_bar: the material's stretch range, within `loading.lambda_range` if given."""
-    return radial.stretch_range(scene.geometry, scene.material, scene.loading.lambda_range)
 
 
 class _Branch:
@@ -313,9 +312,6 @@ class Detection:
 
 def run_detection(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | None = None, mesh=None) -> Detection:
     """`detect`, keeping the problem and the brackets of the crossings."""
-    from reproduction.fem.axisymmetric.problem import ramp
-    from reproduction.fem.shell.problem import ShellProblem, model_for
-
     _check(scene, side)
     rank0 = comm.rank == 0
     if log is None:
@@ -373,9 +369,8 @@ def run_detection(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | N
                 log(f"  bifurcation m = {found['m']} ({found['multiplicity']} eigenvalues) at {load}̄ = "
                     f"{found[load]:.6f}, lambda_i = {found['lambda_i']:.6f}")
                 if xdmf and len(bifurcations) == 1:
-                    from reproduction.fem.output import write_states
-
-                    modes = [(f"mode_{k}", q.vector) for k, q in enumerate(critical.spectrum.pairs[:found["multiplicity"]])]
+                    crossing = critical.spectrum.pairs[:found["multiplicity"]]
+                    modes = [(f"mode_{k}", q.vector) for k, q in enumerate(crossing)]
                     write_states(model, xdmf, [("critical", critical.x)], modes, degree=2)
                 if len(bifurcations) >= f.max_bifurcations:
                     samples.append(new)
@@ -393,7 +388,8 @@ def run_detection(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | N
            "K": f.K, "solver": f.solver, "bifurcations": bifurcations, "folds": folds,
            "first": bifurcations[0] if bifurcations else None, "dofs": model.n_dofs, "ranks": comm.size,
            "seconds": seconds, "status": status, "factorisations": counts["factorisations"],
-           "eigen_solves": counts["eigen"], "eigen_seconds_per_solve": problem.seconds["eigen"] / max(1, counts["eigen"]),
+           "eigen_solves": counts["eigen"],
+           "eigen_seconds_per_solve": problem.seconds["eigen"] / max(1, counts["eigen"]),
            "newton_seconds": problem.seconds["newton"], "points": [smp.summary() for smp in samples]}
     if not bifurcations:
         out["reason"] = (f"no bifurcation of the 3D fundamental branch between lambda_i = "

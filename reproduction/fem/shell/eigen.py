@@ -23,16 +23,15 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from dolfinx import fem
-
-from reproduction.physics import harmonics
 from reproduction.errors import InputError
 from reproduction.fem import compat
 from reproduction.fem.axisymmetric.eigen import ShiftInvertSolver, owned_fixed
 from reproduction.fem.axisymmetric.mesh import OUTER
+from reproduction.physics import harmonics
 
 MAX_DEGREE = 12
 TANGENTIAL = -1  # the degree given to modes whose surface displacement is mostly tangential

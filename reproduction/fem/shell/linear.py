@@ -1,7 +1,8 @@
 """The linear solvers of the 3D model, chosen by `scene.fem.solver`: PETSc KSP configurations.
 
 "direct": the MUMPS LDL^T factorisation (symmetric indefinite: the potential and pressure blocks are negative
-  definite) with METIS ordering (its fill and memory per DOF: `benchmarks/bench_fem3d.py`, table `cost`), reused as the preconditioner of GMRES: a tangent is refactorised only
+  definite) with METIS ordering (its fill and memory per DOF: `benchmarks/bench_fem3d.py`, table `cost`), reused
+  as the preconditioner of GMRES: a tangent is refactorised only
   when GMRES needed more than `REFRESH_ITERATIONS` iterations with the old factors (`ReusedFactorisation`), so a
   Newton solve along a path costs about one factorisation instead of one per iteration.
 "iterative": for meshes too large to factorise.  GMRES preconditioned by a Schur-complement field split (PETSc's
@@ -121,7 +122,7 @@ class ReusedFactorisation:
             ksp.solve(rhs, sol)
             self._check()
             return
-        for attempt in range(2):
+        for _ in range(2):
             ksp.getPC().setReusePreconditioner(not self.stale)
             if self.stale:
                 self.factorisations += 1

@@ -44,16 +44,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import ufl
+from dolfinx import fem
 from mpi4py import MPI
 from petsc4py import PETSc
-
-from dolfinx import fem
 
 from reproduction.errors import InputError
 from reproduction.fem import compat, constitutive
 from reproduction.fem.axisymmetric.mesh import DE, ELASTIC, INNER, INTERFACE, OUTER
-from reproduction.fem.shell.mesh import build_mesh3d, density3d
 from reproduction.fem.axisymmetric.model import LoadedModel
+from reproduction.fem.shell.mesh import build_mesh3d, density3d
 from reproduction.scene import Geometry, Material
 
 CELL_QUADRATURE = 4  # as the axisymmetric model
@@ -249,14 +248,6 @@ class ShellModel(LoadedModel):
         # bcs: Newton's; bcs_free_rigid: the eigenproblem's (the rigid motions deflated instead)
         self.bcs = self.bcs_free_rigid + pins
 
-    def energy(self) -> float:
-        return self.scalar("energy")
-
-    def _min_max(self, values: np.ndarray) -> tuple[float, float]:
-        lo = self.comm.allreduce(values.min() if values.size else np.inf, op=MPI.MIN)
-        hi = self.comm.allreduce(values.max() if values.size else -np.inf, op=MPI.MAX)
-        return lo, hi
-
     def surface_stretches(self, tag: int = INNER) -> tuple[float, float]:
         """(min, max) of |x - c|/|X| over the nodes of the INNER or OUTER surface (they lie on its sphere), c the
         mean translation: the pins let the balloon shrink towards one of them, which is no stretch."""
@@ -267,19 +258,6 @@ class ShellModel(LoadedModel):
 
     def inner_stretches(self) -> tuple[float, float]:
         return self.surface_stretches(INNER)
-
-    @property
-    def n_dofs(self) -> int:
-        return self.W.dofmap.index_map.size_global * self.W.dofmap.index_map_bs
-
-    @property
-    def n_owned(self) -> int:
-        return self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
-
-    @property
-    def n_local(self) -> int:
-        imap = self.W.dofmap.index_map
-        return (imap.size_local + imap.num_ghosts) * self.W.dofmap.index_map_bs
 
     def field_dofs(self, name: str) -> np.ndarray:
         """Local W-dofs of the potential ("phi") or of the pressures of both layers ("p"); empty if absent."""
@@ -314,11 +292,3 @@ class ShellModel(LoadedModel):
                 t.x.array[self.node_dofs] = field
                 out.append(compat.petsc_vector(t).copy())
         return out
-
-    # --- state as plain data ---------------------------------------------------------------------------------
-    def get_state(self) -> np.ndarray:
-        return self.w.x.array[: self.n_owned].copy()
-
-    def set_state(self, values: np.ndarray) -> None:
-        self.w.x.array[: self.n_owned] = values[: self.n_owned]
-        self.w.x.scatter_forward()

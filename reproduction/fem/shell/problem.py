@@ -1,6 +1,6 @@
 """The 3D shell model seen through the continuation's problem interface (`reproduction.continuation.Problem`).
 
-`ShellProblem` is the axisymmetric `continuation_problem.BalloonProblem` with what differs in 3D: the states are
+`ShellProblem` is the axisymmetric `problem.BalloonProblem` with what differs in 3D: the states are
 the owned entries of w = (u[, phi_inh], p_d[, p_e]) (the rigid motions held by the six pins); the inner product
 is the mean of u_a . u_b over the wall (no axisymmetric weight); the Jacobian's factorisation is kept across
 Newton iterations and points and used as GMRES's preconditioner until it goes stale (`linear3d`), or the
@@ -16,15 +16,17 @@ from __future__ import annotations
 
 import time
 
+import dolfinx.fem.petsc
 import numpy as np
 from mpi4py import MPI
 
-import dolfinx.fem.petsc
-
-from reproduction.physics import harmonics
-from reproduction.fem.shell import linear as linear3d
-from reproduction.fem.axisymmetric.problem import BalloonProblem
 from reproduction.fem.axisymmetric.mesh import OUTER
+from reproduction.fem.axisymmetric.problem import BalloonProblem
+from reproduction.fem.newton import NewtonSolver
+from reproduction.fem.shell import linear as linear3d
+from reproduction.fem.shell.eigen import OuterSurfaceHarmonics, ShellEigenSolver
+from reproduction.fem.shell.model import Model3DOptions, ShellModel
+from reproduction.physics import harmonics
 
 #: degrees of u_R whose energies a branch records
 RECORDED_DEGREES = 8
@@ -33,8 +35,6 @@ RECORDED_DEGREES = 8
 def model_for(scene, comm=MPI.COMM_WORLD, mesh=None, pressure: bool = True):
     """The 3D model of a scene: geometry, material, K/mu and mesh level (`mesh`, a name or a `Density3D`,
     overrides it), potential unknowns only if the scene has an electric field."""
-    from reproduction.fem.shell.model import Model3DOptions, ShellModel
-
     options = Model3DOptions(kappa=scene.fem.K, mesh=scene.fem.mesh if mesh is None else mesh,
                              electric=scene.has_electric_field, pressure=pressure)
     return ShellModel(scene.geometry, scene.material, options, comm)
@@ -44,8 +44,6 @@ class ShellProblem(BalloonProblem):
     """F(x, p) = R(w; P̄, V̄) of a `ShellModel`, p the load named `parameter`; `solver`: "direct" | "iterative"."""
 
     def __init__(self, model, parameter: str = "P", solver: str = "direct", track: int = 0, nev: int = 30):
-        from reproduction.fem.newton import NewtonSolver
-
         self.model, self.parameter, self.solver = model, parameter, solver
         linear3d.check(solver)
         self.newton = NewtonSolver(model, linear_solver=lambda ksp: linear3d.configure(ksp, solver, model,
@@ -65,16 +63,8 @@ class ShellProblem(BalloonProblem):
     @property
     def eigen(self):
         if self._eigen is None:
-            from reproduction.fem.shell.eigen import ShellEigenSolver
-
             self._eigen = ShellEigenSolver(self.model, nev=self.nev, solver=self.solver)
         return self._eigen
-
-    def with_parameter(self, parameter: str) -> "ShellProblem":
-        other = object.__new__(type(self))
-        other.__dict__.update(self.__dict__)
-        other.parameter = parameter
-        return other
 
     def jacobian(self, x, p):
         start = time.perf_counter()
@@ -112,8 +102,6 @@ class ShellProblem(BalloonProblem):
     def outer_harmonics(self):
         """The spherical-harmonic analysis of u_R on the outer surface (made on first use)."""
         if self._harmonics is None:
-            from reproduction.fem.shell.eigen import OuterSurfaceHarmonics
-
             self._harmonics = OuterSurfaceHarmonics(self.model)
         return self._harmonics
 

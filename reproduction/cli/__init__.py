@@ -1,0 +1,73 @@
+"""Command line: `python -m reproduction <command> ... [--json]`.
+
+Every command is a thin front-end: it builds a Scene from its flags (what a flag does not set keeps the scene's
+default, `reproduction.scene`) and asks the pipeline (`reproduction.pipeline`) for one answer.  `run SCENE.toml`
+asks for everything the scene file lists.  Each command is registered with `@command(name, help, arguments)`
+(`reproduction.cli.flags`): `arguments(parser)` declares its flags and the decorated `run(args) -> dict` returns
+the answer as plain data.  Under `--json` that dict is printed as one JSON object (NaN and infinity are refused: a
+number that is not found is null, with a reason beside it); otherwise as `key: value` lines.  Bad input exits with
+code 2 and one line on stderr; Ctrl-C exits with code 130 and one line saying what was kept.  Flags use the paper's
+dimensionless quantities (P̄, V̄, t^d, t^e, mu^e/mu^d).
+
+The commands, by concern: `radial` (fundamental, snap), `stability` (critical, marginal, trace, design), `fem`
+(detect, which-branch, postbuckling), `scene_file` (run); `flags` holds what they share.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+# each registers its commands, in the order `--help` lists them
+from reproduction.cli import fem, radial, scene_file, stability  # noqa: F401  # noqa: F401
+from reproduction.cli.flags import COMMANDS, Parser
+from reproduction.errors import ConvergenceError, InputError
+from reproduction.version import __version__
+
+
+# --- the program -------------------------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(prog="python -m reproduction", description=__doc__.splitlines()[0])
+    # the package `reproduction` (the top layer) is loaded before any of its subpackages: read, not imported
+    parser.add_argument("--version", action="version", version=f"reproduction {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    for name, (help, arguments, _) in COMMANDS.items():
+        p = sub.add_parser(name, help=help)
+        arguments(p)
+        p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    return parser
+
+
+def _print_plain(data: dict) -> None:
+    for key, value in data.items():
+        if isinstance(value, list):
+            print(f"{key}:")
+            for item in value:
+                print("  - " + ", ".join(f"{k}={v:.10g}" if isinstance(v, float) else f"{k}={v}"
+                                         for k, v in item.items())
+                      if isinstance(item, dict) else f"  - {item}")
+        else:
+            print(f"{key}: {value:.10g}" if isinstance(value, float) else f"{key}: {value}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        data = COMMANDS[args.command][2](args)
+        try:
+            text = json.dumps(data, allow_nan=False) if args.json else None
+        except ValueError:
+            raise ConvergenceError("the answer holds a number that is not finite (a solver failed silently)") from None
+    except (InputError, ConvergenceError) as err:
+        print(f"error: {err}".replace("\n", " "), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted: finished results are kept in the store; the same command resumes from them",
+              file=sys.stderr)
+        return 130
+    if args.json:
+        print(text)
+    else:
+        _print_plain(data)
+    return 0

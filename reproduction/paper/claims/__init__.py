@@ -1,0 +1,48 @@
+"""The paper's published numbers and statements, each a computation on the pipeline's results for the paper's scenes.
+
+A claim names its figure or section, quotes the statement, gives the paper's value and a tolerance, and computes
+the reproduced value from the answers of the scenes of `reproduction.paper` (the figures' scenes: what `make
+figures` stored is read back, not computed again).  Its status is "reproduced" when the statement holds within
+the tolerance, else "differs".  A claim expected to differ states what the project finds instead (`finding`, with
+its own tolerance) and its computation checks that finding too, so that it fails when the documented value is lost
+or moves; the numbers of its reason come from the computation.  A claim that needs a computation no figure makes
+says why in `computes` (the archive reports it).  One way to register a claim: the `claim` decorator.  The same
+registry feeds tests/paper/test_claims.py, the archive's REPRODUCTION.md and, at the authors' mesh, make bench.
+
+The claims live by the paper's sections, registered in the paper's order:
+
+* `elastic_monolayers`: Sec. 4.2.1, Figs. 3-4;
+* `de_monolayers`: Sec. 4.2.2, Figs. 5-6;
+* `bilayers`: Sec. 4.2.3, Figs. 7-8;
+* `postbuckling`: Sec. 5.3, Figs. 9-13 (finite elements);
+
+`common` holds the machinery (`Claim`, `Outcome`, `Context`, `claim`, `claims_table`) and the readers they share.
+"""
+
+from __future__ import annotations
+
+from reproduction.paper.claims.common import CLAIMS, Claim, Context, Outcome, claim, claims_table, traced
+
+# The sections register their claims when imported: this order (the paper's) is the claims' order, which the
+# archive and the tests keep.
+# isort: off
+from reproduction.paper.claims import elastic_monolayers  # noqa: F401
+from reproduction.paper.claims import de_monolayers  # noqa: F401
+from reproduction.paper.claims import bilayers  # noqa: F401
+from reproduction.paper.claims import postbuckling  # noqa: F401
+# isort: on
+
+__all__ = ["CLAIMS", "Claim", "Context", "Outcome", "claim", "claims_table", "evaluate", "traced"]
+
+
+def evaluate(include_slow: bool = True, context: Context | None = None, progress=None) -> list[dict]:
+    """The rows of every claim of the registry (`CLAIMS` read here, so that a caller may narrow it), slow ones
+    included unless `include_slow` is false; `progress(key)` after each."""
+    context = context or Context()
+    rows = []
+    for c in CLAIMS:
+        if include_slow or not c.slow:
+            rows.append(c.evaluate(context))
+            if progress is not None:
+                progress(c.key)
+    return rows

@@ -1,0 +1,212 @@
+"""The scene: one case, its parts and settings, what is asked, which physics is present, as plain data."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from reproduction.errors import InputError
+from reproduction.scene import formats
+from reproduction.scene.checks import choice, modes_text
+from reproduction.scene.parts import Geometry, Loading, Material
+from reproduction.scene.settings import (
+    DesignSettings,
+    FemSettings,
+    Numerics,
+    PostbucklingSettings,
+    StabilitySettings,
+    TraceSettings,
+    WhichBranchSettings,
+)
+
+ASKS = ("fundamental", "limit_points", "stability", "fem", "postbuckling", "which_branch", "trace", "design")
+
+
+PARTS = {"geometry": Geometry, "material": Material, "loading": Loading, "stability": StabilitySettings,
+         "fem": FemSettings, "postbuckling": PostbucklingSettings, "which_branch": WhichBranchSettings,
+         "numerics": Numerics, "trace": TraceSettings, "design": DesignSettings}
+
+
+@dataclass(frozen=True)
+class Scene:
+    """One case: geometry, material, loading, what is asked and how to compute it."""
+
+    geometry: Geometry
+    material: Material = field(default_factory=Material)
+    loading: Loading = field(default_factory=Loading)
+    asks: tuple[str, ...] = ("fundamental",)
+    stability: StabilitySettings = field(default_factory=StabilitySettings)
+    fem: FemSettings = field(default_factory=FemSettings)
+    postbuckling: PostbucklingSettings = field(default_factory=PostbucklingSettings)
+    which_branch: WhichBranchSettings = field(default_factory=WhichBranchSettings)
+    numerics: Numerics = field(default_factory=Numerics)
+    trace: TraceSettings = field(default_factory=TraceSettings)
+    design: DesignSettings = field(default_factory=DesignSettings)
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        asks = tuple(self.asks) if not isinstance(self.asks, str) else (self.asks,)
+        for ask in asks:
+            choice("request", ask, ASKS)
+        object.__setattr__(self, "asks", tuple(dict.fromkeys(asks)))
+        if not self.geometry.has_de_layer and (self.loading.V != 0.0 or self.loading.control == "V"):
+            raise InputError("a voltage needs a DE layer: t^d = 1 is the elastic monolayer, set V̄ = 0 and control P")
+        if "postbuckling" in self.asks and self.loading.control != "P":
+            raise InputError("post-buckling branches are followed in P̄ (Section 5.3): the loading control must be P")
+        if "which_branch" in self.asks and (self.fem.model != "3d" or self.loading.control != "P"):
+            raise InputError("which branch is asked of the 3D model along a pressure-controlled path: set "
+                             "fem.model = '3d' and loading.control = 'P'")
+        counted = self.postbuckling.controls
+        if "Q" in counted and not self.has_electric_field:
+            raise InputError("a charge-control count needs a DE layer and a voltage (V̄ != 0)")
+        if "gas" in counted and self.loading.side != "extension":
+            raise InputError("a gas cannot pull: the gas-control count needs P̄ >= 0, the extension side")
+        ld = self.loading
+        if not self.geometry.has_de_layer and (ld.charge != 0.0 or ld.control == "Q" or ld.breakdown is not None):
+            raise InputError("a charge or a breakdown field needs a DE layer: t^d = 1 is the elastic monolayer")
+        if self.needs_finite_elements and ld.bordering and (
+                len(ld.bordering) > 1 or self.fem.model != "axisymmetric" or "postbuckling" in self.asks):
+            raise InputError("the finite-element paths step P̄ at fixed V̄ or V̄ at fixed P̄, and (the axisymmetric "
+                             "detection, the fem ask) Q̄ at fixed P̄, the gas amount or the volume at fixed V̄, or P̄ "
+                             "at a fixed charge, V̄ at a fixed gas amount: a path with two such controls, in the 3D "
+                             "model or along post-buckling branches is not built")
+
+        self._check_boundary_asks()
+
+    def _check_boundary_asks(self) -> None:
+        """The trace and design asks need their tables, on a side of the path and in a parameter the path holds."""
+        ld = self.loading
+        if "trace" in self.asks:
+            tr = self.trace
+            names = [tr.span[0]] + ([tr.along_span[0]] if "turn" in tr.curves else [])
+            for name in names:
+                if name in ("V", "P") and (name == "V") != (ld.control == "P"):
+                    raise InputError(f"[trace] {name} is stepped along this path (control {ld.control}): trace the "
+                                     "fixed load instead (V̄ under pressure control, P̄ under voltage control)")
+            if ld.control not in ("P", "V"):
+                raise InputError(f"the trace ask follows pressure- or voltage-controlled paths, not control "
+                                 f"{ld.control}")
+            if tr.side is not None and tr.side not in ld.sides:
+                raise InputError(f"[trace] side {tr.side}: the loading path has the side(s) {', '.join(ld.sides)}")
+        if "design" in self.asks:
+            if self.design.suppress is None or self.design.vary is None:
+                raise InputError("the design ask needs [design] suppress (necking, wrinkling or buckling) and vary "
+                                 "(te, td or mu_ratio)")
+            if ld.control not in ("P", "V"):
+                raise InputError(f"the design ask follows pressure- or voltage-controlled paths, not control "
+                                 f"{ld.control}")
+
+    @property
+    def trace_side(self) -> str:
+        """The side of the loading path the trace ask follows: `trace.side`, else the path's first side."""
+        return self.trace.side or self.loading.sides[0]
+
+    # --- which physics is present -------------------------------------------------------------
+    @property
+    def has_de_layer(self) -> bool:
+        return self.geometry.has_de_layer
+
+    @property
+    def has_elastic_layer(self) -> bool:
+        return self.geometry.has_elastic_layer
+
+    @property
+    def has_electric_field(self) -> bool:
+        """An electric problem exists only in a DE layer under a voltage or a charge (or a path that steps one)."""
+        ld = self.loading
+        return self.has_de_layer and (ld.V != 0.0 or ld.charge != 0.0 or ld.control in ("V", "Q"))
+
+    @property
+    def needs_finite_elements(self) -> bool:
+        return bool({"fem", "postbuckling", "which_branch"} & set(self.asks))
+
+    def replace(self, **changes: Any) -> "Scene":
+        """A copy with some parts replaced (validated again).  A part may be given as a dict of the fields that
+        change: `scene.replace(loading={"side": "compression"})`."""
+        for key, value in list(changes.items()):
+            if key in PARTS and isinstance(value, Mapping):
+                changes[key] = dataclasses.replace(getattr(self, key), **value)
+        return dataclasses.replace(self, **changes)
+
+    def part(self, *names: str) -> dict[str, Any]:
+        """The named parts as plain data: what a computation that depends on them is keyed on."""
+        d = self.to_dict()
+        return {name: d[name] for name in names}
+
+    # --- serialisation --------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        def plain(x: Any) -> Any:
+            if isinstance(x, float) and math.isinf(x):
+                return "inf"
+            if isinstance(x, tuple):
+                return [plain(v) for v in x]
+            return x
+
+        out: dict[str, Any] = {"name": self.name, "asks": list(self.asks)}
+        for part in PARTS:
+            d = dataclasses.asdict(getattr(self, part))
+            out[part] = {k: plain(v) for k, v in d.items() if v is not None}
+        for name in ("modes", "beyond"):
+            out["stability"][name] = modes_text(self.stability.__dict__[name])
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "Scene":
+        if not isinstance(data, Mapping):
+            raise InputError(f"a scene is a table of sections, got {type(data).__name__}")
+        unknown = set(data) - set(PARTS) - {"name", "asks"}
+        if unknown:
+            raise InputError(f"unknown scene section(s): {', '.join(sorted(unknown))}")
+        asks = data.get("asks", ("fundamental",))
+        kwargs: dict[str, Any] = {"name": str(data.get("name", "")),
+                                  "asks": (asks,) if isinstance(asks, str) else tuple(asks)}
+        if "geometry" not in data:
+            raise InputError("a scene needs a [geometry] section with td and te")
+        for key, kind in PARTS.items():
+            if key not in data:
+                continue
+            if not isinstance(data[key], Mapping):
+                raise InputError(f"[{key}] must be a table of options")
+            section = dict(data[key])
+            names = {f.name for f in dataclasses.fields(kind)}
+            bad = set(section) - names
+            if bad:
+                raise InputError(f"unknown option(s) in [{key}]: {', '.join(sorted(bad))}")
+            for k, v in section.items():
+                if v == "inf":
+                    section[k] = math.inf
+                elif isinstance(v, list):
+                    section[k] = tuple(v)
+            try:
+                kwargs[key] = kind(**section)
+            except TypeError as err:
+                raise InputError(f"[{key}]: {err}") from None
+        return cls(**kwargs)
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2)
+
+    @classmethod
+    def from_json(cls, text: str) -> "Scene":
+        return cls.from_dict(formats.parse(text, "JSON"))
+
+    def to_toml(self) -> str:
+        return formats.toml_text(self.to_dict())
+
+    @classmethod
+    def from_toml(cls, text: str) -> "Scene":
+        return cls.from_dict(formats.parse(text, "TOML"))
+
+    @classmethod
+    def load(cls, path: str) -> "Scene":
+        """Read a scene from a .toml or .json file."""
+        return cls.from_dict(formats.read(path))
+
+
+def default(part: type, name: str) -> Any:
+    """The default of one field of a scene part (for front-ends that show or fill in defaults)."""
+    f = {f.name: f for f in dataclasses.fields(part)}[name]
+    return f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default

@@ -1,0 +1,96 @@
+"""The checks of scene values: a number (never NaN, infinite only where that means something), an integer, one of
+a few choices, a positive setting, continuation steps, a (min, max) pair, a list of modes.  Each raises
+`InputError` naming the field and the reason."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from reproduction.errors import InputError
+
+#: Largest mode the impedance solver is asked for: beyond it the half-space limit (`surface_limit`) answers.
+MAX_MODE = 2000
+
+
+def number(name: str, value: Any, allow_inf: bool = False) -> float:
+    """value as a float, refusing NaN always and +-inf unless it means something (`allow_inf`)."""
+    if isinstance(value, bool):
+        raise InputError(f"{name} must be a number, got {value!r}")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number, got {value!r}") from None
+    if math.isnan(x):
+        raise InputError(f"{name} must be a number, got NaN")
+    if math.isinf(x) and not allow_inf:
+        raise InputError(f"{name} must be finite, got {x}")
+    return x
+
+
+def integer(name: str, value: Any, least: int) -> int:
+    if isinstance(value, bool) or not float(number(name, value)).is_integer():
+        raise InputError(f"{name} must be an integer, got {value!r}")
+    n = int(value)
+    if n < least:
+        raise InputError(f"{name} = {n} must be >= {least}")
+    return n
+
+
+def parse_modes(text: str) -> tuple[int, ...]:
+    """`1-11` (a range), `2,5` (a list) or `5` (one mode), as in scene files and on the command line."""
+    try:
+        if "-" in text:
+            lo, hi = (int(x) for x in text.split("-"))
+            modes = (lo, hi)
+        else:
+            modes = tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise InputError(f"modes {text!r}: expected a range 1-11, a list 2,5 or one mode 5") from None
+    if not modes or min(modes) < 1:
+        raise InputError(f"modes {text!r}: modes are integers >= 1 (m = 0 is the radially symmetric increment)")
+    if max(modes) > MAX_MODE:
+        raise InputError(f"modes {text!r}: m = {max(modes)} is above {MAX_MODE}; beyond it the wrinkles are shorter "
+                         "than the wall can resolve and the half-space limit (surface_limit) answers")
+    return tuple(range(modes[0], modes[1] + 1)) if "-" in text else modes
+
+
+def modes_text(modes: tuple[int, ...]) -> str | list[int]:
+    """The compact form of `parse_modes` for a contiguous range, else the list."""
+    if len(modes) > 2 and list(modes) == list(range(modes[0], modes[-1] + 1)):
+        return f"{modes[0]}-{modes[-1]}"
+    return list(modes)
+
+
+def choice(name: str, value: Any, options: tuple[str, ...]) -> str:
+    if value not in options:
+        raise InputError(f"unknown {name} {value!r}: expected one of {', '.join(options)}")
+    return value
+
+
+def positive(obj, names: tuple[str, ...], allow_inf: bool = False) -> None:
+    for name in names:
+        x = number(name, getattr(obj, name), allow_inf)
+        if not x > 0.0:
+            raise InputError(f"{name} = {x} must be positive")
+        object.__setattr__(obj, name, x)
+
+
+def steps(obj, section: str) -> None:
+    """Continuation steps ds_min <= ds <= ds_max, all positive."""
+    positive(obj, ("ds", "ds_min", "ds_max"))
+    if not obj.ds_min <= obj.ds <= obj.ds_max:
+        raise InputError(f"[{section}] steps must satisfy ds_min <= ds <= ds_max, got {obj.ds_min}, {obj.ds}, "
+                         f"{obj.ds_max}")
+
+
+def pair(name: str, value: Any) -> tuple[float, float] | None:
+    if value is None:
+        return None
+    try:
+        lo, hi = (number(name, x) for x in value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a pair (min, max), got {value!r}") from None
+    if not lo < hi:
+        raise InputError(f"{name} = ({lo}, {hi}) must satisfy min < max")
+    return lo, hi
