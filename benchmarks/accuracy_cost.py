@@ -173,7 +173,7 @@ def fem_rows() -> list[dict]:
         return []
     g, mat, V, side = FEM_CASE
     path = stability.loading_path(g, mat, "P", V, side)
-    ref = stability.marginal(stability.critical_points(path, range(1, 16)), path)
+    ref = stability.first_reached(stability.critical_points(path, range(1, 16)), path)
     rows = []
     for kappa in FEM_KAPPAS:
         for name, h, mesh in fem_meshes():

@@ -80,7 +80,7 @@ def detect_rows(meshes) -> list[dict]:
     for te, side in CASES:
         g = Geometry(0.9, te)
         path = stability.loading_path(g, MAT, "P", 0.3, side)
-        ref = stability.marginal(stability.critical_points(path, range(1, 16)), path)
+        ref = stability.first_reached(stability.critical_points(path, range(1, 16)), path)
         for mesh in meshes:
             scene = Scene(g, MAT, Loading(control="P", V=0.3, side=side), asks=("fem",), fem=FemSettings(mesh=mesh))
             out = detect(scene, side, log=lambda msg: None)

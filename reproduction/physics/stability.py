@@ -285,7 +285,7 @@ def critical_points(path: LoadingPath, modes, electrical: str = "grounded-interf
     return [critical_point(path, m, float(root)) for m, root in zip(modes, table[0])]
 
 
-def marginal(points: list[CriticalPoint], path: LoadingPath) -> CriticalPoint | None:
+def first_reached(points: list[CriticalPoint], path: LoadingPath) -> CriticalPoint | None:
     """The threshold: the first of `points` reached along the path (None if no mode bifurcates)."""
     found = [p for p in points if p.found]
     if not found:

@@ -79,7 +79,7 @@ def physics_answer(scene: Scene) -> dict:
 
 
 # --- the radially symmetric solution --------------------------------------------------------------------
-def loading_curve(scene: Scene) -> dict:
+def loading_curve_answer(scene: Scene) -> dict:
     """The states of the loading's path over the stretch window (`controls.states`): P̄(λ_i) at fixed V̄ (control
     P), V̄(λ_i) at fixed P̄ (control V), and so on for the charge, gas and volume controls, with Q̄ and the field
     Ē at the inner electrode (NaN where no real load holds λ_i), on a grid that is both geometric and uniform over
@@ -108,11 +108,11 @@ def failures(scene: Scene) -> dict:
     return {side: breakdown.failure(controls.scene_path(scene, side), ld, g, mat, n=q) for side in ld.sides}
 
 
-def fundamental(scene: Scene) -> dict:
+def fundamental_answer(scene: Scene) -> dict:
     """The equilibria at the scene's loads (`scene_loads`), or the state at `loading.lambda_i`, and the curve;
     with a breakdown field, the failure of each side's path (`failures`)."""
     g, mat, ld, q = scene.geometry, scene.material, scene.loading, scene.numerics.quadrature_points
-    curve = loading_curve(scene)
+    curve = loading_curve_answer(scene)
     if ld.lambda_i is not None:
         out = {**controls.state_at(ld.lambda_i, ld, g, mat, q), "curve": curve}
     else:
@@ -124,7 +124,7 @@ def fundamental(scene: Scene) -> dict:
     return out
 
 
-def limit_points(scene: Scene) -> dict:
+def limit_points_answer(scene: Scene) -> dict:
     """The limit points of the loading curve, of the stepped load along λ_i at the held one (`controls.limit_points`:
     P̄ at fixed V̄, V̄ at fixed P̄, ...; the snap-through), and the snap from the first maximum; with a
     breakdown field, the failure of each side's path."""
@@ -133,11 +133,11 @@ def limit_points(scene: Scene) -> dict:
     out = {"control": ld.control, "limit_points": points}
     first_max = next((p for p in points if p["kind"] == "maximum"), None)
     if first_max is not None:
-        out["snap"] = snap_target(scene, first_max)
+        out["snap"] = snap_target_answer(scene, first_max)
     if not points:
         lo, hi = stretch_window(scene)
         held = ", ".join(f"{k} = {v:g}" for k, v in scene_loads(scene).items() if k != ld.control)
-        curve = loading_curve(scene)[ld.control]
+        curve = loading_curve_answer(scene)[ld.control]
         if not np.any(np.isfinite(np.asarray(curve, float))):
             out["reason"] = (f"no state of λ_i in ({lo:.6g}, {hi:.6g}) is held by a real {ld.control} at {held}: the "
                              "held load is beyond what this balloon can carry on this path")
@@ -149,7 +149,7 @@ def limit_points(scene: Scene) -> dict:
     return out
 
 
-def snap_target(scene: Scene, peak: dict) -> dict:
+def snap_target_answer(scene: Scene, peak: dict) -> dict:
     """The snap-through from the first maximum of the control load: the stiffened equilibrium at the same loads that
     the balloon jumps to (`controls.snap_target`), {"from", "to", "load"}; "to" is None if the curve never
     regains that load within the stretch range."""
@@ -285,7 +285,7 @@ def critical_of(scene: Scene, side: str, store: Store | None = None, quiet: bool
     return answer["critical"]
 
 
-def critical_coating(td: float, mu_ratio: float, P: float, electrical: str, store: Store | None = None,
+def critical_coating_answer(td: float, mu_ratio: float, P: float, electrical: str, store: Store | None = None,
                      gent: float | None = None, xtol: float = 1e-5) -> float | None:
     """The critical t^e_c of Fig. 7's phase diagram (`codim2.critical_coating`: where the largest m = 1
     bifurcation function along the voltage-controlled path at P̄ changes sign), through the store; None where the
@@ -365,9 +365,9 @@ def run(scene: Scene, store: Store | None = None, log=None, quiet: bool = False,
     for ask in scene.asks:
         start = time.perf_counter()
         if ask == "fundamental":
-            out[ask] = plain(fundamental(scene))
+            out[ask] = plain(fundamental_answer(scene))
         elif ask == "limit_points":
-            out[ask] = plain(limit_points(scene))
+            out[ask] = plain(limit_points_answer(scene))
         elif ask == "stability":
             out[ask] = stability_answer(scene, store, quiet)
         elif ask == "fem":

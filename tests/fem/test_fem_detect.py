@@ -35,7 +35,7 @@ def scene_of(te, V=0.3, control="P", td=0.9, material=MAT, **fem) -> Scene:
 
 def impedance_threshold(g, side, control="P", fixed=0.3, material=MAT):
     path = stability.loading_path(g, material, control, fixed, side)
-    return stability.marginal(stability.critical_points(path, range(1, 13)), path)
+    return stability.first_reached(stability.critical_points(path, range(1, 13)), path)
 
 
 @pytest.fixture(scope="module")

@@ -97,7 +97,7 @@ def test_de_monolayer_necking_only_at_high_voltage():
     assert not any(p.found for p in stability.critical_points(low, range(1, 12)))
     high = stability.loading_path(g, GENT, "P", 0.3, "extension")
     points = stability.critical_points(high, range(1, 12))
-    first = stability.marginal(points, high)
+    first = stability.first_reached(points, high)
     assert first.m == 1
     assert first.lambda_i > radial.pressure_limit_points(0.3, g, GENT)[0].lambda_i
     assert first.P == pytest.approx(float(radial.pressure(first.lambda_i, 0.3, g, GENT)), rel=1e-12)

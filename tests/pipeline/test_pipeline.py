@@ -81,7 +81,7 @@ def test_the_coated_example_is_the_papers_balloon_B_and_reads_the_same(tmp_path,
 
 def test_an_answer_without_a_limit_point_says_why():
     scene = paper.elastic_monolayer(0.9).replace(loading={"lambda_range": (0.8, 1.2)})
-    answer = pipeline.limit_points(scene)
+    answer = pipeline.limit_points_answer(scene)
     assert answer["limit_points"] == [] and "monotone" in answer["reason"]
 
 

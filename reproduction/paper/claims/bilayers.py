@@ -23,7 +23,7 @@ def _bilayer(te, P, reading="passive-coating"):
 def _snap_voltage_falls(ctx):
     rows, holds = [], True
     for te in paper.FIG7_BALLOONS.values():
-        V0, V6 = (pipeline.limit_points(_bilayer(te, P))["limit_points"][0]["V"] for P in paper.FIG7_PRESSURES)
+        V0, V6 = (pipeline.limit_points_answer(_bilayer(te, P))["limit_points"][0]["V"] for P in paper.FIG7_PRESSURES)
         rows.append(f"t^e={te}: {V0:.4f} -> {V6:.4f}")
         holds &= V6 < V0
     return Outcome("; ".join(rows), holds)
@@ -33,7 +33,8 @@ def _snap_voltage_falls(ctx):
        "a larger voltage is required to activate the snap-through in balloons with a thick elastic layer",
        "V_snap(0.85) > V_snap(0.95) > V_snap(1)", "ordering at P̄ = 0, μ^e/μ^d = 10")
 def _snap_voltage_coating(ctx):
-    V = {te: pipeline.limit_points(_bilayer(te, 0.0))["limit_points"][0]["V"] for te in paper.FIG7_BALLOONS.values()}
+    V = {te: pipeline.limit_points_answer(_bilayer(te, 0.0))["limit_points"][0]["V"]
+         for te in paper.FIG7_BALLOONS.values()}
     return Outcome(", ".join(f"t^e={te}: V̄={v:.4f}" for te, v in V.items()), V[0.85] > V[0.95] > V[1.0])
 
 
@@ -50,7 +51,7 @@ def _snap_always(ctx):
             for te in tes:
                 scene = paper.voltage_controlled_bilayer(float(te), P, "passive-coating", 10.0 ** log_mu)
                 peaks = [p for p in ctx.memo("limit-points", scene.part("geometry", "material", "loading"),
-                                             lambda s=scene: pipeline.limit_points(s))["limit_points"]
+                                             lambda s=scene: pipeline.limit_points_answer(s))["limit_points"]
                          if p["kind"] == "maximum"]
                 count += 1
                 if peaks:
@@ -64,7 +65,7 @@ def _snap_always(ctx):
 def _necking_on_voltage_path(ctx, te, P, reading):
     """(the first m = 1 root, the voltage maximum) along the voltage-controlled path of Fig. 7."""
     scene = _bilayer(te, P, reading)
-    return mode_root(ctx, scene, "extension", 1), pipeline.limit_points(scene)["limit_points"][0]
+    return mode_root(ctx, scene, "extension", 1), pipeline.limit_points_answer(scene)["limit_points"][0]
 
 
 @claim("fig7-necking-te1-at-snap", "Fig. 7 / Sec. 4.2.3", "for t^e = 1 (balloon A) necking occurs with the "
@@ -152,7 +153,7 @@ def _critical_te(ctx, mu_ratio, P, reading="passive-coating"):
         match = [p["te"] for p in points if math.isclose(p["mu_ratio"], mu_ratio, rel_tol=1e-9)]
         if match:
             return match[0]
-    return pipeline.critical_coating(paper.BILAYER_TD, mu_ratio, P, reading, ctx.store)
+    return pipeline.critical_coating_answer(paper.BILAYER_TD, mu_ratio, P, reading, ctx.store)
 
 
 @claim("fig7-critical-te[passive-coating]", "Fig. 7 / Sec. 4.2.3", "for μ^e = μ^d at P̄ = 0 the necking is suppressed "
@@ -259,7 +260,7 @@ def _survives(ctx, reading):
         for te in (0.95, 0.85):
             scene = _bilayer(te, P, reading)
             first = ctx.stability(scene, "extension")["critical"]
-            snap = pipeline.limit_points(scene)["limit_points"][0]
+            snap = pipeline.limit_points_answer(scene)["limit_points"][0]
             rows.append(f"P̄={P}, t^e={te}: " + ("none" if first is None else
                         f"m={first['m']} at λ_i={first['lambda_i']:.4f}, V̄={first['V']:.4f}")
                         + f" (snap {snap['lambda_i']:.4f})")

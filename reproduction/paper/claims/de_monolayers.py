@@ -35,7 +35,7 @@ def _lambda_V_claim(ctx):
 
 def _snap_window(ctx, td: float, V: float) -> tuple[float, float]:
     """(λ_i at the pressure maximum, λ_i of the stiffened state it jumps to at the same pressure)."""
-    snap = pipeline.limit_points(paper.de_monolayer(td, V))["snap"]
+    snap = pipeline.limit_points_answer(paper.de_monolayer(td, V))["snap"]
     return snap["from"], snap["to"]
 
 
