@@ -12,6 +12,7 @@ import numpy as np
 
 from reproduction.physics import radial
 from reproduction.scene import (
+    MORE_MODES,
     PAPER_MODES,
     FemSettings,
     Geometry,
@@ -24,8 +25,6 @@ from reproduction.scene import (
     span_text,
 )
 
-#: The modes beyond the paper's 1..11 that the project checks (searched before the 1..11 threshold only).
-MORE_MODES = tuple(range(12, 61))
 THRESHOLDS = StabilitySettings(modes=PAPER_MODES, beyond=MORE_MODES)
 PAPER_SEARCH = StabilitySettings(modes=PAPER_MODES)
 GENT = Material()

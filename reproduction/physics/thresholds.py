@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reproduction.physics import impedance, stability
-from reproduction.scene import PAPER_GENT, PAPER_MODES, Geometry, Material
+from reproduction.scene import MORE_MODES, PAPER_GENT, PAPER_MODES, Geometry, Material
 
 
 def first_over_more_modes(paths, thresholds, modes, electrical: str = "grounded-interface", scan_points: int = 9,
@@ -47,8 +47,6 @@ def first_over_more_modes(paths, thresholds, modes, electrical: str = "grounded-
             lam[j] = refined
     return lam, which
 
-
-MORE_MODES = tuple(range(12, 61))
 
 
 @dataclass(frozen=True)

@@ -43,6 +43,7 @@ from reproduction.scene.settings import (
                                       IMPERFECTION_SHAPES,
                                       LINEAR_SOLVERS,
                                       MESHES,
+                                      MORE_MODES,
                                       PAPER_MODES,
                                       POSTBUCKLING_METHODS,
                                       SIGNS,
@@ -63,6 +64,6 @@ __all__ = ["ASKS", "PARTS", "Scene", "default", "MAX_MODE", "modes_text", "parse
            "COUNTED_CONTROLS", "ELECTRICAL_CONTROLS", "INFLATING_CONTROLS", "MATERIAL_MODELS", "MECHANICAL_CONTROLS",
            "MU_RATIO_RANGE", "PAPER_GENT", "SIDES", "Geometry", "Loading", "Material", "DEFAULT_MODES",
            "DESIGN_KINDS", "DESIGN_VARIED", "ELECTRICAL_READINGS", "FEM_MODELS", "IMPERFECTION_SHAPES",
-           "LINEAR_SOLVERS", "MESHES", "PAPER_MODES", "POSTBUCKLING_METHODS", "SIGNS", "TRACE_CURVES",
+           "LINEAR_SOLVERS", "MESHES", "MORE_MODES", "PAPER_MODES", "POSTBUCKLING_METHODS", "SIGNS", "TRACE_CURVES",
            "TRACED_PARAMETERS", "DesignSettings", "FemSettings", "Numerics", "PostbucklingSettings",
            "StabilitySettings", "TraceSettings", "WhichBranchSettings", "span", "span_text"]

@@ -13,6 +13,8 @@ from reproduction.scene.parts import COUNTED_CONTROLS
 #: The paper searches m = 1..11; the project's default goes to 60 (the thin-shell end needs more).
 PAPER_MODES = tuple(range(1, 12))
 DEFAULT_MODES = tuple(range(1, 61))
+#: The modes beyond the paper's 1..11 that the project checks (searched before the 1..11 threshold only).
+MORE_MODES = tuple(range(12, 61))
 # How the coating meets the electrode at r_m in the incremental problem (see docs/incremental.md).
 ELECTRICAL_READINGS = ("grounded-interface", "passive-coating")
 MESHES = ("coarse", "default", "paper")

@@ -33,7 +33,7 @@ from slepc4py import SLEPc
 from reproduction.fem.axisymmetric.mesh import INNER, OUTER
 from reproduction.fem.newton import mumps_ldlt
 
-MAX_MODE = 40
+MAX_LEGENDRE_MODE = 40
 # The mode is read on the inner surface instead when it moves that surface this many times more: in thick
 # walls the critical wrinkles live on the inner face and barely reach the outer one.
 INNER_DOMINANCE = 10.0
@@ -45,7 +45,7 @@ class Eigenpair:
     mode: int  # dominant Legendre mode on the outer surface
     purity: float  # share of the outer-surface L2 norm in that mode
     vector: np.ndarray  # owned W-values, M-orthogonal to the translation, max |u_R| = 1 on the surface read
-    legendre: np.ndarray  # coefficients c_0..c_MAX_MODE (same normalisation)
+    legendre: np.ndarray  # coefficients c_0..c_MAX_LEGENDRE_MODE (same normalisation)
 
 
 @dataclass
@@ -66,7 +66,7 @@ class Spectrum:
         return out
 
 
-def legendre_coefficients(theta: np.ndarray, uR: np.ndarray, max_mode: int = MAX_MODE) -> np.ndarray:
+def legendre_coefficients(theta: np.ndarray, uR: np.ndarray, max_mode: int = MAX_LEGENDRE_MODE) -> np.ndarray:
     """c_m = (2m+1)/2 int_0^pi u_R P_m(cos Theta) sin Theta dTheta by the trapezoid rule on the nodes."""
     x = np.cos(theta)
     P = np.polynomial.legendre.legvander(x, max_mode)  # (n, max_mode+1)

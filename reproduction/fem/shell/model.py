@@ -51,13 +51,9 @@ from petsc4py import PETSc
 from reproduction.errors import InputError
 from reproduction.fem import compat, constitutive
 from reproduction.fem.axisymmetric.mesh import DE, ELASTIC, INNER, INTERFACE, OUTER
-from reproduction.fem.axisymmetric.model import LoadedModel
+from reproduction.fem.axisymmetric.model import CELL_QUADRATURE, FACET_QUADRATURE, LoadedModel
 from reproduction.fem.shell.mesh import build_mesh3d, density3d
 from reproduction.scene import Geometry, Material
-
-CELL_QUADRATURE = 4  # as the axisymmetric model
-FACET_QUADRATURE = 6
-
 
 #: the share K_pointwise/mu of the bulk modulus that the mixed form imposes at every point (the module docstring)
 POINTWISE_KAPPA = 10.0
