@@ -12,6 +12,9 @@ from reproduction.fem.axisymmetric import detect as axisymmetric_detect
 from reproduction.fem.shell import detect as shell_detect
 from reproduction.store import Store, label_of, plain
 
+#: The detection of each store kind.
+DETECTORS = {"fem": axisymmetric_detect, "fem3d": shell_detect}
+
 
 def parts(scene, side: str) -> dict:
     """What the detection on one side depends on: the walls, the materials, the path and `scene.fem` (also the
@@ -37,7 +40,7 @@ def stored(scene, side: str, store: Store) -> bool:
 def detections(scene, store: Store, log=None, xdmf: str | None = None) -> dict:
     """{side: answer} of the detection on each side of the scene, read from the store or computed into it; with
     `xdmf` (an output file, a side effect the store cannot replay) always computed."""
-    detect = shell_detect if scene.fem.model == "3d" else axisymmetric_detect
+    detect = DETECTORS[kind(scene)]
     out = {}
     for side in scene.loading.sides:
         if xdmf is not None:

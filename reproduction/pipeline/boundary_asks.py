@@ -26,7 +26,7 @@ from reproduction.scene import Scene
 from reproduction.store import Store, label_of, plain
 
 #: The scene parts every traced curve and every design reads.
-PARTS = ("geometry", "material", "loading", "stability", "numerics")
+READS = ("geometry", "material", "loading", "stability", "numerics")
 #: The [trace] settings each curve reads (besides `over`).
 CURVE_SETTINGS = {"marginal": ("at", "checks", "follow_beyond"), "folds": ("at", "checks"),
                   "turn": ("at", "along", "mode")}
@@ -35,7 +35,7 @@ CURVE_SETTINGS = {"marginal": ("at", "checks", "follow_beyond"), "folds": ("at",
 def curve_parts(scene: Scene, curve: str) -> dict:
     """What one traced curve depends on."""
     settings = scene.part("trace")["trace"]
-    return {"curve": curve, **scene.part(*PARTS), "side": scene.trace_side, "over": settings["over"],
+    return {"curve": curve, **scene.part(*READS), "side": scene.trace_side, "over": settings["over"],
             **{k: settings[k] for k in CURVE_SETTINGS[curve]}}
 
 
@@ -76,7 +76,7 @@ def trace(scene: Scene, store: Store | None = None, quiet: bool = True) -> dict:
 
 
 def design_parts(scene: Scene) -> dict:
-    return {**scene.part(*PARTS), **scene.part("design")}
+    return {**scene.part(*READS), **scene.part("design")}
 
 
 def design(scene: Scene, store: Store | None = None) -> dict:
