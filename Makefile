@@ -1,18 +1,24 @@
 # The two commands a newcomer needs: `make figures` and `make test`. Both set up everything first.
 PY := .venv/bin/python
 PYTEST_ARGS ?=
-# The default suite on two workers (pytest-xdist), one test file per worker at a time (tests/conftest.py).
+# The default suite on two workers (pytest-xdist): tests that share a computed fixture in one worker, the costliest
+# groups first (tests/conftest.py).
 TEST_JOBS ?= 2
 # Form-compilation caches stay outside the repository.
 export XDG_CACHE_HOME ?= $(HOME)/.cache
 
-.PHONY: setup test test-slow figures bench archive docs clean
+.PHONY: setup test test-slow test-durations figures bench archive docs clean
 
 setup:
 	@bash scripts/setup.sh
 
 test: setup
 	$(PY) -m pytest -n $(TEST_JOBS) --dist loadgroup $(PYTEST_ARGS)
+
+# The durations of the last `make test` (pytest's cache) as tests/durations.json: the groups' order on a fresh clone.
+test-durations:
+	$(PY) -c "import json, pathlib; d = json.loads(pathlib.Path('.pytest_cache/v/reproduction/durations').read_text()); \
+	pathlib.Path('tests/durations.json').write_text(json.dumps(dict(sorted(d.items())), indent=0) + '\n')"
 
 test-slow: setup
 	$(PY) -m pytest -m slow

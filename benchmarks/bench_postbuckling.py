@@ -15,10 +15,11 @@ the statements of Section 5.3 there.
 Writes figures/out/bench_postbuckling.csv.
 
 `--step`: the cost of one finite-element continuation step instead, side by side with the code of a git commit
-(`--before REF`, default HEAD: its `reproduction` package from `git archive` in a temporary folder):
-the branch of `STEP_BRANCH` (t^e = 0.95, m = 5, +delta A to A = 0.3) followed by each code in its own process, the
-two alternating (`--pairs N` pairs, after one untimed run each that fills their stores with the threshold and the
-critical mode). Per run: the CPU seconds of the continuation alone (`time.process_time`, set-up excluded),
+(`--before REF`, default HEAD: its `reproduction` package from `git archive` in a temporary folder; or
+`--before-tree DIR`, a folder holding that code): the branch of `STEP_BRANCH` (t^e = 0.95, m = 5, +delta A to
+A = 0.3) followed by each code in its own process, the two alternating (`--pairs N` pairs, after one untimed run
+each that fills their stores with the threshold and the critical mode). Per run: the CPU seconds of the
+continuation alone (`time.process_time`, set-up excluded),
 accepted and refused steps, Newton iterations per step, factorisations, block solves, inverse-subspace and SLEPc
 eigen-solves, and where the time went (assembly, factorisation and solves; eigenvalues). Writes
 docs/data/bench_postbuckling_step.csv: one row per run, the medians of each code and the ratios before/after.
@@ -109,15 +110,17 @@ def step_run(code: Path, mesh: str, store: Path) -> dict:
     return out
 
 
-def step_compare(mesh: str, ref: str, pairs: int) -> list[dict]:
-    """The STEP_BRANCH with the code of git `ref` and with this tree, alternating, `pairs` timed pairs: one row
-    per run, then the medians of each code and their ratios (before / after)."""
+def step_compare(mesh: str, ref: str, pairs: int, before_tree: Path | None = None) -> list[dict]:
+    """The STEP_BRANCH with the code of git `ref` (or the folder `before_tree` holding the code before, `ref` then
+    only its label) and with this tree, alternating, `pairs` timed pairs: one row per run, then the medians of
+    each code and their ratios (before / after)."""
     tmp = Path(tempfile.mkdtemp(prefix="bench_step-"))
-    before_tree = tmp / "before"
-    before_tree.mkdir()
-    archive = subprocess.run(["git", "-C", str(root()), "archive", ref, "reproduction"], capture_output=True,
-                             check=True)
-    subprocess.run(["tar", "-x", "-C", str(before_tree)], input=archive.stdout, check=True)
+    if before_tree is None:
+        before_tree = tmp / "before"
+        before_tree.mkdir()
+        archive = subprocess.run(["git", "-C", str(root()), "archive", ref, "reproduction"], capture_output=True,
+                                 check=True)
+        subprocess.run(["tar", "-x", "-C", str(before_tree)], input=archive.stdout, check=True)
     codes = {"before": before_tree, "after": root()}
     for i, code in enumerate(codes.values()):  # untimed: the threshold and the critical mode into each store
         step_run(code, mesh, tmp / f"store-{i}")
@@ -323,10 +326,11 @@ def main(argv=None) -> None:
     parser.add_argument("--store", help="read the claims from this store, the figures not run again")
     parser.add_argument("--step", action="store_true", help="the cost of a step against the code of --before")
     parser.add_argument("--before", default="HEAD", help="the git commit of the code before (--step)")
+    parser.add_argument("--before-tree", help="a folder with the code before instead of --before's (--step)")
     parser.add_argument("--pairs", type=int, default=3, help="timed pairs of runs (--step)")
     args, _ = parser.parse_known_args(sys.argv[1:] if argv is None else argv)
     if args.step:
-        rows = step_compare(args.mesh, args.before, args.pairs)
+        rows = step_compare(args.mesh, args.before, args.pairs, Path(args.before_tree) if args.before_tree else None)
         print_step(rows)
         write_step_csv(rows, root() / STEP_CSV)
         print(f"  wrote {STEP_CSV}; its table:", *step_table(rows), sep="\n", flush=True)

@@ -117,7 +117,7 @@ def fig6() -> None:
     print(f"Fig. 6, 18 t^d, V̄ = 0.1 and 0.3 ({load()}):")
     traced_by = {}
     for key, scene in paper.traces("fig06").items():
-        traced_by[key], wall, cpu = timed(lambda: boundary_asks.trace(scene))
+        traced_by[key], wall, cpu = timed(lambda: boundary_asks.trace_answer(scene))
         print(f"  traced {key[1]:11s} V̄ = {key[0]}: {wall:6.2f} s wall {cpu:6.2f} s CPU")
     total_scan = 0.0
     for V in paper.FIG6_VOLTAGES:
@@ -144,7 +144,8 @@ def fig7() -> None:
     old = before(BEFORE_FIG7)
     if old is not None:
         print(f"  before (5 bisections per curve, t^e to 1e-4): {old['wall']:6.2f} s wall {old['cpu']:6.2f} s CPU")
-    out, wall, cpu = timed(lambda: [boundary_asks.trace(scene)["turn"] for scene in paper.traces("fig07").values()])
+    scenes = paper.traces("fig07").values()
+    out, wall, cpu = timed(lambda: [boundary_asks.trace_answer(scene)["turn"] for scene in scenes])
     print(f"  traced curves:  {wall:6.2f} s wall {cpu:6.2f} s CPU ({sum(len(c['points']) for c in out)} points)")
     if old is not None:
         worst = max(abs(p["te"] - old["te_c"][str(P)][k])

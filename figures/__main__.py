@@ -1,7 +1,8 @@
 """`python -m figures [name ...]`: regenerate the figures (all by default), timing each one.
 
 The paper's figures are the modules fig03 ... fig13; the figures beyond the paper are the modules beyond_* and
-viscous_* (the viscoelastic balloon).  The
+viscous_* (the viscoelastic balloon); `claims`, last, computes what the paper's claims read beyond them (so that
+`make archive` only reads).  The
 run times go to figures/out/timings.json (read by the reproduction archive).  Ctrl-C stops at once with one line:
 what the store kept stays, and the same command resumes from it.
 """
@@ -22,7 +23,7 @@ from reproduction.files import atomic_write
 def names() -> list[str]:
     found = [m.name for m in pkgutil.iter_modules(figures.__path__)]
     return sorted(n for n in found if n.startswith("fig")) + sorted(n for n in found if n.startswith("beyond_")) + \
-        sorted(n for n in found if n.startswith("viscous_"))
+        sorted(n for n in found if n.startswith("viscous_")) + [n for n in found if n == "claims"]
 
 
 def main(argv: list[str]) -> int:

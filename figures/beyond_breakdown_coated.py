@@ -77,7 +77,7 @@ def draw(name: str, entries: list[tuple[dict, breakdown.BreakdownLimits]], axis:
             radial_only = [dataclasses.replace(f, before_bifurcation=math.nan) for _, f in chosen]
             x = np.array([r[axis] for r in sel])
             edges = np.concatenate([[x[0] - (x[1] - x[0]) / 2], (x[1:] + x[:-1]) / 2, [x[-1] + (x[-1] - x[-2]) / 2]])
-            kinds = np.array([[RADIAL_TYPES.index(breakdown.classify(f, E)) for f in radial_only]
+            kinds = np.array([[RADIAL_TYPES.index(breakdown.failure_type(f, E)) for f in radial_only]
                               for E in np.sqrt(FIELDS[1:] * FIELDS[:-1])])
             ax.pcolormesh(edges, FIELDS, kinds, cmap=ListedColormap(COLOURS), vmin=-0.5, vmax=3.5, alpha=0.45,
                           shading="flat")

@@ -24,7 +24,7 @@ def figure_branches(name: str, mesh: str, scenes=None) -> list[tuple]:
     """(scene, side, impedance threshold, {signed delta A: BranchRun}) for each post-buckling scene of figure
     `name` (or of `scenes`, some of them), computed or read from the store; the figure's scenes go to
     figures/out/<name>.scenes.json.  What the store lacks of all the figure's scenes is first computed side by
-    side (`fem.postbuckling.compute`: one process per core)."""
+    side (`studies.postbuckling.compute_runs`: one process per core)."""
     prefetch(paper.scenes(name, mesh))
     if scenes is None:
         scenes = paper.scenes(name, mesh)
@@ -41,12 +41,12 @@ def figure_branches(name: str, mesh: str, scenes=None) -> list[tuple]:
 
 def prefetch(scenes) -> None:
     """The branches, critical modes and finite-element detections of `scenes` that the store lacks, computed side by
-    side into it (`fem.postbuckling.compute`)."""
+    side into it (`studies.postbuckling.compute_runs`)."""
     from reproduction.studies import postbuckling
 
     items = [(scene, side, pipeline.critical_of(scene, side, STORE) if "postbuckling" in scene.asks else None)
              for scene in scenes if scene.needs_finite_elements for side in scene.loading.sides]
-    postbuckling.compute(items, STORE, quiet=False)
+    postbuckling.compute_runs(items, STORE, quiet=False)
 
 
 def by_case(name: str, mesh: str, scenes=None) -> dict:
@@ -67,7 +67,7 @@ def branch_rows(label: str, result) -> list[dict]:
 def picks(result, amplitudes) -> list[int]:
     """Indices of the points nearest to the given |A| (after the first fold, i.e. on the bifurcated branch)."""
     A = result.branch.column("A")
-    return [analysis.nearest(result, a) for a in amplitudes if a <= np.nanmax(A)]
+    return [analysis.nearest_point(result, a) for a in amplitudes if a <= np.nanmax(A)]
 
 
 def draw_section(ax, problem, x, vmax=None, colorbar=True):

@@ -17,12 +17,17 @@ Dimensionless units throughout, as in the paper: mu^d = 1, epsilon = 1, R_o = 1,
 physical voltage across the DE layer is V = V̄ (R_m - R_i) sqrt(mu^d/epsilon) (docs/units.md).
 """
 
+# first, before numpy and scipy load: a Ctrl-C meanwhile is one line and exit 130 (`reproduction.interrupt`)
+from reproduction import interrupt  # noqa: F401
+
+# isort: split
 # no `from __future__ import annotations`: the answer types' NotRequired keys are read at class creation
 import os
 from typing import Any, Mapping, NotRequired, TypedDict
 
 from reproduction import pipeline
 from reproduction.errors import ConvergenceError, InputError
+from reproduction.pipeline.sweep import run_sweep
 from reproduction.scene import (
     DesignSettings,
     FemSettings,
@@ -40,7 +45,7 @@ from reproduction.store import Store, plain
 from reproduction.version import __version__
 
 __all__ = ["Geometry", "Material", "Loading", "Scene", "StabilitySettings", "FemSettings", "PostbucklingSettings",
-           "WhichBranchSettings", "TraceSettings", "DesignSettings", "Numerics", "Store", "run", "Answers",
+           "WhichBranchSettings", "TraceSettings", "DesignSettings", "Numerics", "Store", "run", "run_sweep", "Answers",
            "State", "LimitPoint", "Snap", "Bifurcation", "FundamentalAnswer", "LimitPointsAnswer",
            "StabilityAnswer", "PhysicsAnswer", "InputError", "ConvergenceError", "__version__"]
 

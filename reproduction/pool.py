@@ -4,7 +4,7 @@ The stability batches of many scenes and the finite-element jobs of a figure (po
 modes, detections) are independent; on two cores two processes halve their wall time (a branch is a sequence of
 factorisations that one process cannot share out: MPI over two ranks was slower than one rank at these sizes,
 docs/fem.md).  A job names an importable function, "package.module:function", and its argument (plain picklable
-data); `run(jobs, workers)` hands the jobs to the workers as they become free, the costliest first, each once the
+data); `run_jobs(jobs, workers)` hands the jobs to the workers as they become free, the costliest first, each once the
 jobs it `needs` are done; `parallel_map(function, items, workers)` is [function(item) for item in items] over them.
 
 A worker is a fork of this process where that is safe, and a fresh interpreter (running `serve`, `SERVE`,
@@ -118,7 +118,7 @@ def call(function: Callable | str, argument: Any) -> Any:
     return function(argument)
 
 
-def run(jobs: list[Job], workers: int, label: str, quiet: bool = True, raise_errors: bool = False,
+def run_jobs(jobs: list[Job], workers: int, label: str, quiet: bool = True, raise_errors: bool = False,
         on_result: Callable[[Job], None] | None = None) -> list[Job]:
     """Run the jobs in `workers` worker processes (in this process if one, or one job), the costliest first, each
     after its needs, with a progress line per finished job unless quiet, and `on_result(job)` as each finishes.

@@ -11,7 +11,10 @@
   graph has no cycle, imports inside functions counted;
 * the project's own modules are imported at the top of a module, except the finite elements and the studies
   (`LATE`), which the analytical layers load only when a scene asks for them;
-* no module is longer than `MAX_LINES`.
+* no module is longer than `MAX_LINES`;
+* one name, one thing: a public name (a function, class or constant at module level) is defined in one module
+  only, except the names of `SHARED_NAMES` (each module's logger; the entry points that the two finite-element
+  models, fem/axisymmetric and fem/shell, both provide, and the radial and FE histories).
 
 The checks read the source with `ast`; a fixture shows once that a forbidden import added to a package is caught.
 """
@@ -40,12 +43,16 @@ VERSION_SPECIFIC = {"VectorElement", "FiniteElement", "MixedElement", "FunctionS
 
 
 #: The layers, lowest first: a module may import its own package and the layers below it.
-LAYERS = (("log", "errors"), ("files", "progress", "version"), ("pool",), ("scene",), ("store",),
+LAYERS = (("log", "errors", "interrupt"), ("files", "progress", "version"), ("pool",), ("scene",), ("store",),
           ("physics", "continuation"), ("boundaries", "fem"), ("studies",), ("pipeline",), ("paper",), ("cli",),
           ("__init__", "__main__"))
 #: Packages the lower layers may import late (inside a function): the optional finite-element stack.
 LATE = ("fem", "studies")
 MAX_LINES = 600
+#: Public names several modules define on purpose: {name: why}.
+SHARED_NAMES = {"LOG": "each module's logger", "detect": "the detection of each FE model (fem/*/detect.py)",
+                "model_for": "the model of a scene for each FE model (fem/*/problem.py)",
+                "integrate": "the history of each solver (physics/history.py, fem/axisymmetric/viscous_history.py)"}
 
 
 def imports(path: Path, top_level_only: bool) -> set[str]:
@@ -224,6 +231,34 @@ def shape_violations(package_root: Path) -> list[str]:
     return out
 
 
+def defined_names(package_root: Path) -> dict[str, list[str]]:
+    """{public name: the modules that define it at module level} (the facade `__init__.py` of the package, which
+    declares the answers' JSON types beside the classes they serialise, is not read)."""
+    pkg = package_root / "reproduction"
+    out: dict[str, list[str]] = {}
+    for path in sorted(pkg.rglob("*.py")):
+        if path == pkg / "__init__.py":
+            continue
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                names = [node.name]
+            elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+                targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+                names = [x.id for x in targets if isinstance(x, ast.Name)]
+            else:
+                continue
+            for name in names:
+                if not name.startswith("_"):
+                    out.setdefault(name, []).append(path.relative_to(pkg).as_posix())
+    return out
+
+
+def name_clashes(package_root: Path) -> list[str]:
+    """The public names defined in more than one module, outside `SHARED_NAMES`."""
+    return [f"{name} is defined in {', '.join(where)}: give each its own name"
+            for name, where in defined_names(package_root).items() if len(where) > 1 and name not in SHARED_NAMES]
+
+
 def _dolfinx_sense(node, name: str) -> bool:
     """Whether an attribute is the dolfinx one: `dofmap.list`, `X.dofmap` of a function space or geometry,
     `u.vector`, `ufl.FiniteElement` ...; plain words such as a list's `.list` elsewhere do not count."""
@@ -244,6 +279,20 @@ def test_the_project_keeps_the_contract():
 
 def test_the_project_keeps_its_shape():
     assert shape_violations(ROOT) == []
+
+
+def test_each_public_name_means_one_thing():
+    assert name_clashes(ROOT) == []
+
+
+def test_a_second_meaning_of_a_name_is_caught(tmp_path):
+    import shutil
+
+    shutil.copytree(ROOT / "reproduction", tmp_path / "reproduction", ignore=shutil.ignore_patterns("__pycache__"))
+    stroh = tmp_path / "reproduction" / "physics" / "stroh.py"
+    stroh.write_text(stroh.read_text() + "\n\ndef pressure(x):\n    return x\n")
+    clash = "pressure is defined in physics/radial.py, physics/stroh.py: give each its own name"
+    assert name_clashes(tmp_path) == [clash]
 
 
 def test_a_breach_of_the_shape_is_caught(tmp_path):

@@ -20,6 +20,7 @@ import reproduction
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 GALLERY = ROOT / "gallery"
+pytestmark = pytest.mark.shares("gallery_run")  # requested by `site` while it runs: one worker's group with it
 
 
 def _gallery_figures(request) -> Path:

@@ -5,14 +5,15 @@ Each system is two scaled functions of (u, λ_i) (u the coordinate of the traced
 continuation's damped Newton corrector (`continuation.damped_newton`, finite-difference Jacobian):
 
 * "common": g_a = g_b = 0, two modes bifurcating at the same stretch (the first-bifurcation envelope changes mode
-  there; Fig. 4), or a mode and LOAD (a root at the limit point);
+  there; Fig. 4), or a mode and LOAD_KEY (a root at the limit point);
 * "turn": g = ∂g/∂λ_i = 0, where two roots of one mode meet and vanish (Fig. 7: the critical coating t^e_c, where
   the necking interval of m = 1 closes);
 * "load": g = 0 with the control load at a given value (a design boundary at an operating load).
 
 A codimension-two point is one of these systems solved at the other parameters given, and traced as a curve in a
-second parameter q (`codim2_curve`): predictor from the implicit function theorem, dx/dq = -F_x⁻¹ F_q
-(`implicit_derivatives`), corrector the damped Newton; Fig. 7's t^e_c(μ^e/μ^d) and t^e_c(P̄) (`turn_curve`).
+second parameter q (`codim2_curve`) by the continuation's march (`continuation.march`): predictor from the
+implicit function theorem, dx/dq = -F_x⁻¹ F_q (`implicit_derivatives`), corrector the damped Newton; Fig. 7's
+t^e_c(μ^e/μ^d) and t^e_c(P̄) (`turn_curve`).
 """
 
 from __future__ import annotations
@@ -23,22 +24,13 @@ import numpy as np
 
 from reproduction.boundaries.family import Family
 from reproduction.boundaries.parameters import parameter
-from reproduction.continuation import damped_newton, difference_jacobian
+from reproduction.continuation import MarchSettings, Trial, damped_newton, difference_jacobian, march
 from reproduction.errors import ConvergenceError, InputError
 from reproduction.physics import stability
 from reproduction.scene import PAPER_GENT, Geometry, Loading, Material, Scene, StabilitySettings
 
-#: The largest predictor miss accepted, in units of the miss the step control aims at (`bend`).
-ACCEPT = 8.0
 #: Step of the finite differences of the systems' Jacobians (in u and λ_i).
 DIFF_SYSTEM = 1e-5
-
-
-def bend_step(step: float, miss: float, bend: float) -> float:
-    """The step of a trace after one of length `step` whose predictor missed by `miss`: the miss grows like the
-    step squared, so the step that would miss by `bend` (with a margin of 0.9), at most twice the last (`miss`
-    floored at 1e-3 bend)."""
-    return step * min(2.0, 0.9 * math.sqrt(bend / max(miss, 1e-3 * bend)))
 
 
 # --- augmented systems -------------------------------------------------------------------------------------------
@@ -47,7 +39,7 @@ def bend_step(step: float, miss: float, bend: float) -> float:
 #: integration, an integer, makes g piecewise smooth at the 1e-12 level, where Newton's steps stall.
 RESIDUAL = 1e-12
 #: The augmented systems in (u, λ_i): "common" (every key's function vanishes: two modes for a switch, a mode and
-#: LOAD for a root at the limit point), "turn" (a mode's function and its λ_i-derivative), "load" (a mode's
+#: LOAD_KEY for a root at the limit point), "turn" (a mode's function and its λ_i-derivative), "load" (a mode's
 #: function and the control load minus a given value).
 SYSTEMS = ("common", "turn", "load")
 #: Half-width in λ_i of the central difference of ∂g/∂λ_i in the turn system.
@@ -146,49 +138,46 @@ def locate_turn(family: Family, m: int, ua: float, ub: float, scan_points: int =
 def codim2_curve(scene: Scene, side: str, name: str, kind: str, keys, q: str, qa: float, qb: float, u0: float,
                  lam0: float, load: float | None = None, at=(), bend: float = 2e-3) -> dict:
     """A codimension-two point, the solution (p, λ_i) of an augmented system (`augmented`: kind, keys, load) in
-    p = `name`, traced as a second parameter `q` goes from qa to qb: predictor from the implicit function theorem,
-    dx/dq = -F_x⁻¹ F_q (x = (p, λ_i)), corrector Newton; steps so that the predictor misses by about `bend`.
-    (u0, lam0): a guess at q = qa (u0 the coordinate of p).  Plain data (JSON)."""
+    p = `name`, traced as a second parameter `q` goes from qa to qb (the values `at` visited exactly) by the
+    continuation's march (`continuation.march`, steps aiming for a predictor miss of `bend`), supplying its step:
+    predictor from the implicit function theorem, dx/dq = -F_x⁻¹ F_q (x = (p, λ_i), `implicit_derivatives`),
+    corrector the damped Newton (`solve`).  (u0, lam0): a guess at q = qa (u0 the coordinate of p).  Plain data
+    (JSON)."""
     qlens = parameter(q)
     qlens.check(scene)
     fam = lambda v: Family(qlens.set(scene, v), side, name)
     if q == name:
         raise InputError(f"the second parameter must differ from the first ({name})")
     va, vb = qlens.coordinate(qa), qlens.coordinate(qb)
-    ats = sorted({qlens.coordinate(v) for v in at if min(va, vb) < qlens.coordinate(v) < max(va, vb)} | {vb},
-                 key=lambda v: (v - va) * math.copysign(1.0, vb - va))
-    x = np.array(solve(fam(qlens.value(va)), kind, keys, u0, lam0, load))
+    last = {"x": np.array(solve(fam(qlens.value(va)), kind, keys, u0, lam0, load)), "dxdq": None}
     points = []
 
     def record(v, x):
-        f = fam(qlens.value(v))
-        points.append({q: qlens.value(v), **f.point(x[0], x[1])})
+        points.append({q: qlens.value(v), **fam(qlens.value(v)).point(x[0], x[1])})
 
-    record(va, x)
-    v, h = va, (vb - va) / 8.0
-    while ats:
-        target = ats[0]
-        step = target - v if abs(h) >= abs(target - v) - 1e-9 * abs(vb - va) else h
-        # the implicit-function predictor: F_x dx = -F_q dq
-        dxdq = implicit_derivatives(qlens.set(scene, qlens.value(v)), side, name, kind, keys, x, q, load,
-                                    coordinate=True)
-        pred = x + step * dxdq
+    def trial(v, v_new, _members, _expected):
+        if last["dxdq"] is None:            # the implicit-function predictor at the last point: F_x dx = -F_q dq
+            last["dxdq"] = implicit_derivatives(qlens.set(scene, qlens.value(v)), side, name, kind, keys, last["x"],
+                                                q, load, coordinate=True)
+        pred = last["x"] + (v_new - v) * last["dxdq"]
         try:
-            new = np.array(solve(fam(qlens.value(v + step)), kind, keys, pred[0], pred[1], load))
+            new = np.array(solve(fam(qlens.value(v_new)), kind, keys, pred[0], pred[1], load))
         except ConvergenceError:
-            if abs(step) < 1e-6 * abs(vb - va):
-                raise
-            h = step / 4.0
-            continue
-        miss = float(np.max(np.abs(new - pred)))
-        if miss > ACCEPT * bend and abs(step) > 1e-6 * abs(vb - va):
-            h = step / 4.0
-            continue
-        v, x = v + step, new
-        record(v, x)
-        if v == target:
-            ats.pop(0)
-        h = bend_step(step, miss, bend)
+            return Trial(np.array([False]), np.array([math.inf]), lambda: ())
+
+        def adopt():
+            last["x"], last["dxdq"] = new, None
+            record(v_new, new)
+            return ()
+        return Trial(np.array([True]), np.array([np.max(np.abs(new - pred))]), adopt)
+
+    def lost(_member, v):
+        raise ConvergenceError(f"codim2_curve: the {kind} point of {list(np.atleast_1d(keys))} cannot be continued "
+                               f"in {q} beyond {qlens.value(v):.6g}")
+
+    record(va, last["x"])
+    march(trial, va, vb, [True], [qlens.coordinate(v) for v in at], MarchSettings(bend=bend, ds=1 / 8, ds_max=1.0),
+          lost)
     return {"system": kind, "keys": [int(k) for k in np.atleast_1d(keys)], "parameter": name, "along": q,
             "range": [float(qa), float(qb)], "side": side, "points": points}
 

@@ -1,7 +1,7 @@
 """Design by root-finding: the boundary value of one scene parameter at which an instability is just suppressed,
 with the sensitivities of the boundary to every other parameter (Section 4.2.3, Fig. 7: the critical coating).
 
-The instabilities (`KINDS`), read on the scene's loading path:
+The instabilities (`DESIGN_KINDS`), read on the scene's loading path:
 
 * necking: the bifurcation m = 1 in extension (the voltage-controlled path, or the extension side of a pressure-
   controlled one; Figs. 5-7);
@@ -33,13 +33,12 @@ from reproduction.errors import ConvergenceError, InputError
 from reproduction.physics import stability
 from reproduction.scene import DESIGN_KINDS, Scene
 
-KINDS = DESIGN_KINDS
 #: Parameters a design may vary.
 VARIED = ("te", "td", "mu_ratio")
 #: First step away from the scene's value when bracketing (in the parameter's coordinate: ln for μ^e/μ^d), the
 #: growth of the steps, and their number.
 FIRST_STEP = 0.005
-GROWTH = 2.0
+STEP_GROWTH = 2.0
 MAX_STEPS = 14
 #: The bisection narrows the bracket to this (coordinate) width before Newton's method.
 NARROW = 2e-4
@@ -47,8 +46,8 @@ NARROW = 2e-4
 
 def kind_of(scene: Scene, suppress: str) -> tuple[str, tuple[int, ...]]:
     """(side, modes) of the instability `suppress` on the scene's path."""
-    if suppress not in KINDS:
-        raise InputError(f"unknown instability {suppress!r}: expected one of {', '.join(KINDS)}")
+    if suppress not in DESIGN_KINDS:
+        raise InputError(f"unknown instability {suppress!r}: expected one of {', '.join(DESIGN_KINDS)}")
     modes = scene.stability.all_modes
     if suppress == "necking":
         return "extension", (1,)
@@ -132,14 +131,14 @@ def bracket(family: trace.Family, modes, load, u0: float, bounds=None):
                     else:
                         b = mid
                 return a, b, sa
-        step *= GROWTH
+        step *= STEP_GROWTH
     where = "the whole path" if load is None else "the operating load"
     raise InputError(f"the instability keeps its status (present: {first[0]}, up to {where}) for {family.name} "
                      f"from {min(tried):.6g} to {max(tried):.6g}: no boundary in the range")
 
 
 def design(scene: Scene, suppress: str, vary: str, bounds=None) -> dict:
-    """The boundary value of `vary` at which `suppress` (KINDS) is just suppressed on the scene's path (module
+    """The boundary value of `vary` at which `suppress` (DESIGN_KINDS) is just suppressed on the scene's path (module
     docstring), with the mode, the critical stretch and loads there, which side is suppressed, and the
     sensitivities {q: {"value": dv/dq, "lambda_i": dλ_i/dq}} to every other scene parameter (and to the operating
     load).  `bounds`: the values of `vary` searched (default: its whole range).  Plain data (JSON)."""

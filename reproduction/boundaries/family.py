@@ -1,6 +1,6 @@
 """The loading paths of a scene on one side as one parameter p varies (`Family`), and the functions whose roots
 the traces follow: the bifurcation function g_m(λ_i; p) of each mode (eq. `bifurcation-equation`,
-`stability.path_terms`) and, for the key LOAD, the slope ∂L/∂λ_i of the control load (`load_slope`; its roots are
+`stability.path_terms`) and, for the key LOAD_KEY, the slope ∂L/∂λ_i of the control load (`load_slope`; its roots are
 the limit points, the m = 0 bifurcations)."""
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from reproduction.scene import Scene
 
 #: The key of the loading curve's slope ∂L/∂λ_i among the mode numbers of `Family.terms` (its roots are the
 #: limit points, the m = 0 bifurcations).
-LOAD = -1
+LOAD_KEY = -1
 
 
 @dataclass
@@ -86,7 +86,7 @@ class Family:
 
     def terms(self, u, lam, key):
         """(sign, log|.|) at coordinates u[k], stretches lam[k] (arrays that broadcast, flattened): of the
-        bifurcation function of mode key[k] >= 0 (`stability.path_terms`, one batch), or for key[k] = LOAD of the
+        bifurcation function of mode key[k] >= 0 (`stability.path_terms`, one batch), or for key[k] = LOAD_KEY of the
         slope ∂L/∂λ_i of the control load (`load_slope`)."""
         u, lam, key = (np.atleast_1d(a).ravel() for a in np.broadcast_arrays(np.asarray(u, float),
                                                                               np.asarray(lam, float),

@@ -11,15 +11,16 @@ continued in p (`follow_roots`):
 * corrector: secant iterations on g at the new p down to `xtol` in λ, every mode of the trace in one batch
   (`secant_roots`; the states of a batch do not share a step count: `impedance.step_counts`, so a root does not
   depend on the batch and agrees with the fresh search of `stability.first_root_table` to the tolerances of both);
-* step: one p grid for all modes, adapted so that the predictor misses by about `bend` in λ, so that points
-  are dense where a curve bends.  Given values `at` are visited exactly (the sweeps of the figures).
-  A parameter spanning decades (μ^e/μ^d, G) is continued in its logarithm (`Parameter.log`).
+* step: one p grid for all modes, by the continuation's march (`continuation.march`: the predictor misses by
+  about `bend` in λ, so that points are dense where a curve bends; refused steps are retried shorter).  Given
+  values `at` are visited exactly (the sweeps of the figures).  A parameter spanning decades (μ^e/μ^d, G) is
+  continued in its logarithm (`Parameter.log`).
 
-These are many independent scalar roots corrected in one vectorised batch, not one system with a factorised
-Jacobian, so they are continued here rather than by `reproduction.continuation`; the events on them are located
-by the continuation's damped Newton on augmented systems (`codim2`): a curve that cannot be continued has met
-another root (a turn, g = ∂g/∂λ_i = 0), and where the first bifurcation changes mode two modes' roots are equal
-(a mode switch, g_a = g_b = 0; Fig. 4: the plateau edge m = 9 -> 2, the m = 2 window's end 2 -> 3).
+These are many independent scalar roots corrected in one vectorised batch (the march's members), not one system
+with a factorised Jacobian; the events on them are located by the continuation's damped Newton on augmented
+systems (`codim2`): a curve that cannot be continued has met another root (a turn, g = ∂g/∂λ_i = 0), and
+where the first bifurcation changes mode two modes' roots are equal (a mode switch, g_a = g_b = 0; Fig. 4: the
+plateau edge m = 9 -> 2, the m = 2 window's end 2 -> 3).
 
 A continued root can stop being the first one only through events the corrector cannot see (a pair of roots
 born nearer the path's start, a root entering through the start): `checks` fresh looks along the range (the
@@ -42,9 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reproduction.boundaries.codim2 import (
-    ACCEPT,
     augmented,
-    bend_step,
     codim2_curve,
     critical_coating,
     implicit_derivatives,
@@ -55,7 +54,7 @@ from reproduction.boundaries.codim2 import (
     switch_point,
     turn_curve,
 )
-from reproduction.boundaries.family import LOAD, Family, load_slope
+from reproduction.boundaries.family import LOAD_KEY, Family, load_slope
 from reproduction.boundaries.parameters import (
     LOG_SCALED,
     PARAMETERS,
@@ -66,19 +65,20 @@ from reproduction.boundaries.parameters import (
     parameter_value,
     scene_at,
 )
+from reproduction.continuation import MarchSettings, Trial, march
 from reproduction.errors import ConvergenceError, InputError
 from reproduction.physics import radial, stability
 from reproduction.scene import Scene, TraceSettings
 
-__all__ = ["ACCEPT", "AT_BEND", "BEND", "CHECKS", "LOAD", "LOG_SCALED", "PARAMETERS", "SENSITIVITY_PARAMETERS",
+__all__ = ["AT_BEND", "BEND", "CHECKS", "LOAD_KEY", "LOG_SCALED", "PARAMETERS", "SENSITIVITY_PARAMETERS",
            "Family", "Parameter", "RootCurve", "RootSegment", "augmented", "codim2_curve", "critical_coating",
            "follow_roots", "implicit_derivatives", "limit_curves", "load_slope", "locate_turn", "marginal",
            "parameter", "parameter_bounds", "parameter_value", "presence", "root_slopes", "scales", "scene_at",
            "secant_roots", "solve", "switch_point", "turn_curve"]
 
-#: Predictor miss in λ_i the step control aims at (the linear interpolant between points is then good to about
-#: bend / 4); the largest miss accepted is ACCEPT times it.
-BEND = 5e-4
+#: Predictor miss in λ_i the march aims at (the linear interpolant between points is then good to about
+#: bend / 4); the largest miss accepted is `MarchSettings.accept` times it.
+BEND = MarchSettings.bend
 #: The predictor miss aimed at between given points (`marginal`'s `at`).
 AT_BEND = 2e-3
 #: Steps of the finite differences (in λ_i and in the coordinate of p): g_λ at the first root of a trace, g_p
@@ -164,82 +164,64 @@ class RootSegment:
 def follow_roots(terms, keys, p0: float, lam0, p1: float, dp: float, bounds=None, at=(), xtol: float = 1e-10,
                  bend: float = BEND, turn=None) -> RootSegment:
     """Continue the roots lam0[k] of g_keys[k](λ; p0) from p0 to p1 on one grid (the values `at` between them
-    visited exactly), with the implicit predictor and a secant corrector (module docstring); dp: the step of the
-    forward difference in p.  Steps grow or shrink so that the predictor misses by about `bend`; a step whose
-    corrector fails or misses by more than ACCEPT * bend is made again, shorter.
+    visited exactly) by the continuation's march (`continuation.march`: steps that aim for a predictor miss of
+    `bend`, refusal and retry, the minimum step), supplying its step: the implicit predictor and the secant
+    corrector of every live root in one batch (module docstring); dp: the step of the forward difference in p.
 
     bounds(p) -> (lo, hi): the stretches of the path at p (a root outside has left the path; that curve ends).
-    turn(key, p, λ) -> (p*, λ*): locates a turn when a curve cannot be continued (steps below 1e-6 of the
-    range); without it that is a ConvergenceError.
+    turn(key, p, λ) -> (p*, λ*): locates a turn when a curve cannot be continued (at the march's minimum step);
+    without it that is a ConvergenceError.
     """
     keys = np.asarray(keys)
     lam = np.array(lam0, float)
-    span = p1 - p0
     seg = RootSegment([p0], [lam.copy()])
-    if span == 0.0:
+    if p1 == p0:
         return seg
-    sense = math.copysign(1.0, span)
-    stops = sorted({float(a) for a in at if sense * (a - p0) > 0 and sense * (p1 - a) >= 0} | {float(p1)},
-                   key=lambda a: sense * a)
-    dp = sense * abs(dp)
+    dp = math.copysign(abs(dp), p1 - p0)
     live = np.isfinite(lam)
     slope = np.zeros(lam.size)
     if live.any():
         slope[live] = np.nan_to_num(root_slopes(terms, np.full(live.sum(), p0), lam[live], keys[live], dp))
-    h, h_min = abs(span) / 16.0, 1e-6 * abs(span)
-    p, last_miss, last_step = p0, bend, h
-    while stops and np.isfinite(lam).any():
-        idx = np.nonzero(np.isfinite(lam))[0]
-        target = stops[0]
-        # within a hair of the target: step onto it (no step of rounding size)
-        step = abs(target - p) if h >= abs(target - p) - 1e-9 * abs(span) else h
-        p_new = target if step == abs(target - p) else p + sense * step
+
+    def trial(p, p_new, idx, expected):
         pred = lam[idx] + (p_new - p) * slope[idx]
-        # the second secant point about as far as the predictor is expected to miss (it scales like the step²)
-        expected = min(bend, max(1e3 * xtol, 2.0 * last_miss * (step / last_step) ** 2))
-        delta = np.where(slope[idx] >= 0, 1.0, -1.0) * expected
+        # the second secant point about as far as the predictor is expected to miss
+        delta = np.where(slope[idx] >= 0, 1.0, -1.0) * min(bend, max(1e3 * xtol, 2.0 * expected))
         root, ok, g_lam, ref = secant_roots(terms, np.full(idx.size, p_new), pred, keys[idx], delta, xtol)
-        miss = np.abs(root - pred)
-        good = ok & (miss <= ACCEPT * bend)
-        if not good.all():
-            if step > h_min:
-                h = step / 4.0 if not ok.all() else step * max(0.2, 0.9 * math.sqrt(bend / miss.max()))
-                continue
-            # the curves that cannot be continued: a turn (two roots meeting) or a failure
-            for k in idx[~good]:
-                if turn is None:
-                    raise ConvergenceError(f"follow_roots: the root of {keys[k]} at p = {p} cannot be continued")
-                pt, lt = turn(keys[k], p, lam[k])
-                seg.turns.append((keys[k].item(), pt, lt))
-                lam[k] = math.nan
-            h = abs(span) / 64.0
-            continue
-        new = lam.copy()
-        new[idx] = root
-        # the implicit predictor for the next step: dλ/dp = -g_p/g_λ (g_λ from the corrector's first secant)
-        g_p = _scaled(terms, np.full(idx.size, p_new + dp), root, keys[idx], ref) / dp
-        with np.errstate(divide="ignore", invalid="ignore"):
-            slope[idx] = np.nan_to_num(-g_p / g_lam)
-        if bounds is not None:
-            lo, hi = bounds(p_new)
-            for k in idx[(root <= lo) | (root >= hi)]:
-                seg.leaves.append((keys[k].item(), p_new))
-                new[k] = math.nan
-        lam, p = new, p_new
-        seg.p.append(p)
-        seg.lam.append(lam.copy())
-        if p == target:
-            stops.pop(0)
-        worst = max(float(miss.max()), 1e-3 * bend)
-        last_miss, last_step = worst, step
-        h = min(abs(span) / 4.0, bend_step(step, worst, bend))
+
+        def adopt():
+            lam[idx] = root
+            # the implicit predictor for the next step: dλ/dp = -g_p/g_λ (g_λ from the corrector's first secant)
+            g_p = _scaled(terms, np.full(idx.size, p_new + dp), root, keys[idx], ref) / dp
+            with np.errstate(divide="ignore", invalid="ignore"):
+                slope[idx] = np.nan_to_num(-g_p / g_lam)
+            left = idx[:0]
+            if bounds is not None:
+                lo, hi = bounds(p_new)
+                left = idx[(root <= lo) | (root >= hi)]
+                seg.leaves += [(keys[k].item(), p_new) for k in left]
+                lam[left] = math.nan
+            seg.p.append(p_new)
+            seg.lam.append(lam.copy())
+            return left
+        return Trial(ok, np.abs(root - pred), adopt)
+
+    def lost(k, p):
+        """A curve that cannot be continued: a turn (two roots meeting), or a failure."""
+        if turn is None:
+            raise ConvergenceError(f"follow_roots: the root of {keys[k]} at p = {p} cannot be continued")
+        pt, lt = turn(keys[k], p, lam[k])
+        seg.turns.append((keys[k].item(), pt, lt))
+        lam[k] = math.nan
+
+    march(trial, p0, p1, live, at, MarchSettings(bend=bend), lost)
     return seg
 
 
 # --- marginal curves and the first-bifurcation envelope -----------------------------------------------------------
 @dataclass
 class RootCurve:
-    """One continued root of `key` (a mode, or LOAD for a limit point) on coordinates u ascending, with what began
+    """One continued root of `key` (a mode, or LOAD_KEY for a limit point) on coordinates u ascending, with what began
     and ended it: "range" (an end of the traced range), "turn" (it met another root and vanished), "leaves" (it
     left the path), "check" (a fresh search found it, or found a root nearer the start)."""
 
@@ -505,7 +487,7 @@ def limit_curves(scene: Scene, side: str, name: str, a: float, b: float, at=(), 
                 out[k] = math.nan          # not confirmed: a turn or an exit was missed
         return out, []
 
-    curves, turns, _ = _trace_curves(family, np.full(lam.size, LOAD), lam, ua, ub,
+    curves, turns, _ = _trace_curves(family, np.full(lam.size, LOAD_KEY), lam, ua, ub,
                                      [family.coordinate(v) for v in at], xtol, bend, checks, fresh)
     kind_of = {id(br): kinds[k] for k, br in enumerate(sorted(curves, key=lambda br: br.lam[0]))}
     return {"parameter": name, "range": [float(a), float(b)], "side": side,

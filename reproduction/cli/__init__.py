@@ -6,8 +6,9 @@ asks for everything the scene file lists.  Each command is registered with `@com
 (`reproduction.cli.flags`): `arguments(parser)` declares its flags and the decorated `run(args) -> dict` returns
 the answer as plain data.  Under `--json` that dict is printed as one JSON object (NaN and infinity are refused: a
 number that is not found is null, with a reason beside it); otherwise as `key: value` lines.  Bad input exits with
-code 2 and one line on stderr; Ctrl-C exits with code 130 and one line saying what was kept.  Flags use the paper's
-dimensionless quantities (P̄, V̄, t^d, t^e, mu^e/mu^d).
+code 2 and one line on stderr; Ctrl-C exits with code 130 and one line saying what was kept, from the first moment
+(while numpy and scipy load: `reproduction.interrupt`).  Flags use the paper's dimensionless quantities (P̄, V̄,
+t^d, t^e, mu^e/mu^d).
 
 The commands, by concern: `radial` (fundamental, snap), `stability` (critical, marginal, trace, design), `fem`
 (detect, which-branch, postbuckling), `scene_file` (run); `flags` holds what they share.
@@ -20,7 +21,7 @@ import json
 import os
 import sys
 
-from reproduction import log
+from reproduction import interrupt, log
 
 # each registers its commands, in the order `--help` lists them
 from reproduction.cli import fem, radial, scene_file, stability  # noqa: F401
@@ -73,6 +74,7 @@ def _print_plain(data: dict) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     try:
+        interrupt.restore()  # from here a Ctrl-C is a KeyboardInterrupt, answered below with what was kept
         args = build_parser().parse_args(argv)
         log.configure(args.verbose)
         data = COMMANDS[args.command][2](args)

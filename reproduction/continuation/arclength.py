@@ -2,8 +2,8 @@
 ch. 4): predictor (`_predict`), corrector (`corrector.bordered_newton`), step control, stopping rules.
 
 From a point (x_k, p_k) with unit direction tau_k in the arclength metric (`problem`), the predictor goes a step
-ds along the tangent, the secant of the last two points, or the parabola through them; the corrector solves F = 0
-on the hyperplane through the prediction orthogonal to the predictor's direction.
+ds along the tangent, the secant of the last two points, or the parabola or the cubic through them; the corrector
+solves F = 0 on the hyperplane through the prediction orthogonal to the predictor's direction.
 
 Step control.  A failed corrector halves ds and retries from the last accepted point.  A converged step is still
 refused, and ds halved, when (i) the tangent turned by more than `max_angle` between the last point and the new
@@ -24,13 +24,14 @@ so.  `safeguards=False` keeps only the halving on corrector failure (the bare al
 from __future__ import annotations
 
 import io
+import math
 import time
 from typing import Callable, Sequence
 
 import numpy as np
 
 from reproduction.continuation.branch import Branch, Point
-from reproduction.continuation.corrector import Correction, _factored_tangent, bordered_newton, newton
+from reproduction.continuation.corrector import Correction, _factored_tangent, bordered_newton, newton, tangent_at
 from reproduction.continuation.events import (
     Event,
     _aim,
@@ -72,6 +73,7 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings | No
     stream = io.StringIO() if quiet else None  # a quiet run's progress lines go nowhere
     hold = False  # no growth while a zero eigenvalue is being bracketed
     refused = 0  # consecutive refusals: after two, predict along the tangent (a poor secant at a corner)
+    before = None  # the tangent at the last point but one (the cubic predictor)
     failures = 0  # failed correctors since the last point
     if len(branch) == 0:
         corr = newton(problem, x0, p0, s)
@@ -88,6 +90,8 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings | No
         if saved is not None:  # the step state of the run that saved the branch: the same next step
             tangent_x, ds, hold = saved
             tangent = (tangent_x, float(last.data["tangent_p"]))
+            if s.predictor == "cubic" and len(branch) >= 2:  # the tangent the run that saved it had there
+                before = tangent_at(problem, branch.state(-2), branch[-2].p, tangent, s)
             # the factors of the last point, as the run that saved it had them: the same next corrector
             factor = problem.jacobian(x_last, last.p) if s.reuse_factorisation else None
         else:
@@ -108,7 +112,7 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings | No
                     result.status = status
                     break
             x_last = branch.state(-1)
-            x_pred, p_pred, direction = _predict(problem, s, branch, x_last, tangent, ds, refused)
+            x_pred, p_pred, direction = _predict(problem, s, branch, x_last, (before, tangent), ds, refused)
             why, corr, crossed, eig, crossings = "", None, 0, None, []
             try:
                 corr = bordered_newton(problem, x_pred, p_pred, direction, s, factor=factor)
@@ -167,7 +171,7 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings | No
             data.update(step=steps_done, ds=ds, newton=corr.iterations, tangent_p=corr.tangent[1],
                         angle=angle, event=event, failures=failures)
             failures = 0
-            tangent = corr.tangent
+            before, tangent = tangent, corr.tangent
             # a bracket ends with the crossing, or where the eigenvalue nearest zero turns away from it
             hold = hold and not crossed and _approaching(_eigenvalues_of(last), eig)
             ds = min(_next_step(ds, angle, corr, hold, s, calm), _aim(events, last, data, data["ds"], s))
@@ -183,15 +187,20 @@ def pseudo_arclength(problem, x0: np.ndarray, p0: float, settings: Settings | No
     return _finished(result, branch, start)
 
 
-def _predict(problem, s: Settings, branch: Branch, x_last: np.ndarray, tangent, ds: float, refused: int):
-    """(x, p) predicted at arclength ds from the last point and the direction of the corrector's hyperplane.
+def _predict(problem, s: Settings, branch: Branch, x_last: np.ndarray, tangents, ds: float, refused: int):
+    """(x, p) predicted at arclength ds from the last point and the direction of the corrector's hyperplane;
+    `tangents`: the unit tangents at the last point but one (None if unknown) and at the last point.
 
     "tangent": along the tangent at the last point; "secant": along the secant of the last two points;
     "quadratic": on the parabola through the last two points with the tangent at the last one (Hermite), whose
     error is third order in the step (the secant's and the tangent's are second order): z(sigma) = z_k +
     sigma tau_k + sigma^2 c with c = (z_{k-1} - z_k + h tau_k)/h^2, h the chord to the previous point; the
-    hyperplane is orthogonal to the parabola's direction there.  After two refusals in a row the tangent is used
-    (at a corner the last two points say little about the next)."""
+    hyperplane is orthogonal to the parabola's direction there.  "cubic": on the cubic through the last two
+    points with the tangents at both (Hermite, fourth order): z_k + sigma tau_k + a sigma^2 + b sigma^3 with
+    a = 3 c + e, b = (2 c + e)/h, e = (tau_{k-1} - tau_k)/h, h here the arclength estimated from the chord and the
+    turn of the tangents (as on a circle; the parabola where tau_{k-1} is unknown).  After two
+    refusals in a row the tangent is used (at a corner the last two points say little about the next)."""
+    before, tangent = tangents
     last = branch[-1]
     if s.predictor == "tangent" or len(branch) < 2 or refused >= 2:
         return x_last + ds * tangent[0], last.p + ds * tangent[1], tangent
@@ -201,6 +210,16 @@ def _predict(problem, s: Settings, branch: Branch, x_last: np.ndarray, tangent, 
         return x_last + ds * direction[0], last.p + ds * direction[1], direction
     h = arclength_norm(problem, s, dx, dp)
     cx, cp = (dx + h * tangent[0]) / h**2, (dp + h * tangent[1]) / h**2
+    if s.predictor == "cubic" and before is not None:
+        turn = _angle(problem, s, before, tangent)  # the arc, not the chord: its length h turn/2 / sin(turn/2)
+        h = h * (0.5 * turn / math.sin(0.5 * turn)) if turn > 1e-8 else h
+        cx, cp = (dx + h * tangent[0]) / h**2, (dp + h * tangent[1]) / h**2
+        ex, ep = (before[0] - tangent[0]) / h, (before[1] - tangent[1]) / h
+        (ax, ap), (bx, bp) = (3 * cx + ex, 3 * cp + ep), ((2 * cx + ex) / h, (2 * cp + ep) / h)
+        direction = unit_vector(problem, s, tangent[0] + 2 * ds * ax + 3 * ds**2 * bx,
+                                tangent[1] + 2 * ds * ap + 3 * ds**2 * bp)
+        return (x_last + ds * tangent[0] + ds**2 * ax + ds**3 * bx, last.p + ds * tangent[1] + ds**2 * ap + ds**3 * bp,
+                direction)
     direction = unit_vector(problem, s, tangent[0] + 2 * ds * cx, tangent[1] + 2 * ds * cp)
     return x_last + ds * tangent[0] + ds**2 * cx, last.p + ds * tangent[1] + ds**2 * cp, direction
 

@@ -1,6 +1,7 @@
-"""The settings of a continuation run, in one class: step sizes, the stopping rules, the Newton corrector's
-tolerances and the step control's safeguards (each used where its rule is implemented: `corrector`, `arclength`,
-`natural`, `events`)."""
+"""The settings of a continuation run of a problem (`problem.Problem`), in one class: step sizes, the stopping
+rules, the Newton corrector's tolerances and the step control's safeguards (each used where its rule is
+implemented: `corrector`, `arclength`, `natural`, `events`).  A march of a batch of members, whose steps are
+fractions of its range, has its own (`march.MarchSettings`)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from dataclasses import asdict, dataclass
 
 from reproduction.errors import InputError
 
-PREDICTORS = ("secant", "tangent", "quadratic")
+PREDICTORS = ("secant", "tangent", "quadratic", "cubic")
 
 
 @dataclass(frozen=True)
@@ -23,7 +24,7 @@ class Settings:
     p_min: float = -math.inf
     p_max: float = math.inf
     max_steps: int = 200
-    predictor: str = "secant"  # "secant", "tangent" or "quadratic" (`arclength._predict`)
+    predictor: str = "secant"  # "secant", "tangent", "quadratic" or "cubic" (`arclength._predict`)
     state_weight: float = 1.0  # w of the arclength metric
     # Newton corrector (`corrector`)
     atol: float = 1e-9

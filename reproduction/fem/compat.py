@@ -154,6 +154,33 @@ def expression(ufl_expr, V):
         return dolfinx.fem.Expression(ufl_expr, interpolation_points(V))
 
 
+def quadrature_element(msh, degree: int, size: int):
+    """A vector Quadrature element of `size` components at the default points of `degree` (quadrature-point
+    state: a form using it must integrate with quadrature degree `degree`)."""
+    if NEW_API:
+        import basix.ufl
+        return basix.ufl.quadrature_element(msh.basix_cell(), value_shape=(size,), scheme="default", degree=degree)
+    return ufl.VectorElement("Quadrature", msh.ufl_cell(), degree, dim=size, quad_scheme="default")
+
+
+def quadrature_points(msh, degree: int):
+    """The reference points of the default quadrature rule of `degree` on the mesh's cell (those of
+    `quadrature_element`)."""
+    import basix
+    cell = msh.basix_cell() if NEW_API else getattr(basix.CellType, msh.topology.cell_type.name)
+    return basix.make_quadrature(cell, degree)[0]
+
+
+def point_expression(ufl_expr, points):
+    with _compiling():
+        return dolfinx.fem.Expression(ufl_expr, points)
+
+
+def evaluate_expression(expr, msh, cells):
+    """Values of an Expression on `cells`, shape (cells, points x value size)."""
+    return expr.eval(msh, cells) if NEW_API else expr.eval(cells)
+
+
 
 def keep_ctrl_c(handler=None) -> None:
     """Put Python's SIGINT handler back where importing gmsh set SIGINT to the default (Ctrl-C would then kill

@@ -30,32 +30,32 @@ def parts(scene, side: str) -> dict:
             "fem": {k: v for k, v in scene.part("fem")["fem"].items() if k != "fields"}}  # not what it computes
 
 
-def kind(scene) -> str:
+def store_kind(scene) -> str:
     """The store kind of the scene's detection: "fem3d" for the 3D model, else "fem"."""
     return "fem3d" if scene.fem.model == "3d" else "fem"
 
 
 def stored(scene, side: str, store: Store) -> bool:
     """Whether the store holds the detection of one side."""
-    path = store.path(kind(scene), parts(scene, side), label_of(scene, side))
+    path = store.path(store_kind(scene), parts(scene, side), label_of(scene, side))
     return path is not None and Path(f"{path}.json").exists()
 
 
 def field_items(scene, side: str) -> dict:
     """{name: (store kind, parts, label)} of the arrays the fields of a detection are written from (its states and
     critical modes, `fields.detection_arrays`)."""
-    prefix = "fem3d" if kind(scene) == "fem3d" else "fem"
+    prefix = "fem3d" if store_kind(scene) == "fem3d" else "fem"
     return {name: (f"{prefix}-{name}", parts(scene, side), label_of(scene, side)) for name in ("states", "modes")}
 
 
 def _detect_keeping(scene, side: str, store: Store, log) -> dict:
     """The detection of one side; with a store, fields on (`fem.fields`) and the axisymmetric model, its states and
     critical modes kept in the store too (`field_items`), so that the fields are written from there."""
-    detect = DETECTORS[kind(scene)]
+    detect = DETECTORS[store_kind(scene)]
     if store.root is None or scene.fem.fields is False or MPI.COMM_WORLD.size > 1:
         return detect.detect(scene, side, log=log)
     kept = {}
-    if kind(scene) == "fem3d":
+    if store_kind(scene) == "fem3d":
         found = shell_detect.run_detection(scene, side, log=log)
         answer, n = found.out, found.problem.model.n_owned
         kept["states"] = np.array([np.asarray(sample.x)[:n] for sample in found.samples])
@@ -73,12 +73,12 @@ def _detect_keeping(scene, side: str, store: Store, log) -> dict:
 def detections(scene, store: Store, log=None, xdmf: str | None = None) -> dict:
     """{side: answer} of the detection on each side of the scene, read from the store or computed into it; with
     `xdmf` (an output file, a side effect the store cannot replay) always computed."""
-    detect = DETECTORS[kind(scene)]
+    detect = DETECTORS[store_kind(scene)]
     out = {}
     for side in scene.loading.sides:
         if xdmf is not None:
             out[side] = plain(detect.detect(scene, side, log=log, xdmf=xdmf))
         else:
-            out[side] = store.memo(kind(scene), parts(scene, side),
+            out[side] = store.memo(store_kind(scene), parts(scene, side),
                                    lambda s=side: _detect_keeping(scene, s, store, log), label_of(scene, side))
     return out

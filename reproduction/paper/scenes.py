@@ -24,6 +24,7 @@ from reproduction.scene import (
     TraceSettings,
     span_text,
 )
+from reproduction.scene import sweep as scene_sweep
 
 THRESHOLDS = StabilitySettings(modes=PAPER_MODES, beyond=MORE_MODES)
 PAPER_SEARCH = StabilitySettings(modes=PAPER_MODES)
@@ -182,6 +183,27 @@ def traces(figure: str) -> dict:
                 for P in FIG7_PRESSURES}
     return {}
 
+# --- beyond the paper, made by a sweep (`[sweep]`, reproduction.pipeline.sweep) --------------------------------------
+#: The coated balloon of Fig. 7 at P̄ = 0.06 in the grounded-interface reading (the finite-element model's: an
+#: electrode at r_m), its impedance thresholds over t^e x μ^e/μ^d, and the finite-element detections of a column.
+SWEEP_TE = (0.85, 0.9, 0.95, 0.97, 0.99)
+SWEEP_MU = (0.1, 1.0, 3.0, 10.0, 100.0)
+SWEEP_FE_TE, SWEEP_FE_MU = (0.95, 0.97, 0.99), 1.0
+
+
+def coated_sweep(fem: bool = False, mesh: str = "coarse") -> dict:
+    """The sweep (scene data with its `[sweep]` table) of `beyond_sweep_coated`: the impedance thresholds (modes
+    1..11) and limit points over `SWEEP_TE` x `SWEEP_MU`, or (`fem`) the finite-element detection on `mesh` over
+    `SWEEP_FE_TE` at μ^e/μ^d = `SWEEP_FE_MU`."""
+    scene = voltage_controlled_bilayer(SWEEP_TE[0], FIG7_PRESSURES[1], READINGS[0],
+                                       name="beyond_sweep_coated" + (f" fem {mesh}" if fem else ""))
+    if fem:
+        scene = scene.replace(asks=("fem",), fem=FemSettings(mesh=mesh))
+        return {**scene.to_dict(), "sweep": {"geometry.te": list(SWEEP_FE_TE), "material.mu_ratio": [SWEEP_FE_MU]}}
+    scene = scene.replace(asks=("limit_points", "stability"))
+    return {**scene.to_dict(), "sweep": {"geometry.te": list(SWEEP_TE), "material.mu_ratio": list(SWEEP_MU)}}
+
+
 FIGURES = {
     "fig03": lambda mesh="coarse": [elastic_monolayer(te, name=f"fig03 t^e={te:g}") for te in FIG3_WALLS],
     "fig04": lambda mesh="coarse": [elastic_monolayer(te, asks=("stability",), name=f"fig04 t^e={te:g}")
@@ -197,6 +219,10 @@ FIGURES = {
     "fig11": lambda mesh="coarse": [postbuckling_scene(0.95, mesh=mesh, signs="+")],
     "fig12": lambda mesh="coarse": [postbuckling_scene(1.0, "extension", mesh), coated_extension(mesh)],
     "fig13": lambda mesh="coarse": [postbuckling_scene(1.0, "extension", mesh, signs="+")],
+    "beyond_sweep_coated": lambda mesh="coarse": [
+        Scene.from_dict(scene_sweep.with_values(data, values))
+        for data in (coated_sweep(), coated_sweep(True, mesh))
+        for values in scene_sweep.sweep_of(data["sweep"]).values()],
 }
 
 

@@ -20,7 +20,7 @@ the balloon jumps at the held loads to the target, the equilibrium at the same l
   there: "breakdown before bifurcation" if breakdown comes first, else "bifurcation".
 
 Each type is an interval of Ē_B0 bounded by the largest margin over a part of the path: `breakdown_limits` finds
-those once per path and `classify` compares Ē_B0 with them, so a phase diagram over Ē_B0 costs one path.
+those once per path and `failure_type` compares Ē_B0 with them, so a phase diagram over Ē_B0 costs one path.
 """
 
 from __future__ import annotations
@@ -111,7 +111,7 @@ class BreakdownLimits:
                 "before_bifurcation": nan(self.before_bifurcation)}
 
 
-def snap_through(path, loading: Loading, geometry: Geometry, material: Material,
+def path_snap_through(path, loading: Loading, geometry: Geometry, material: Material,
                  n: int = radial.DEFAULT_QUADRATURE) -> tuple[dict | None, float | None]:
     """The snap-through of a path: its first limit point after the start (a state dict) and the λ_i of the
     target (`controls.snap_target`); (None, None) without one."""
@@ -129,7 +129,7 @@ def breakdown_limits(path, loading: Loading, geometry: Geometry, material: Mater
     """The critical breakdown fields of a path (`BreakdownLimits`); `bifurcation`: the path's first bifurcation
     ({m, lambda_i, ...} from the stability ask) or None."""
     f = lambda lam: margin(lam, loading, geometry, material, n)
-    snap, target = snap_through(path, loading, geometry, material, n)
+    snap, target = path_snap_through(path, loading, geometry, material, n)
     end = path.end if snap is None else snap["lambda_i"]
     before_snap = _largest(f, path.start, end)[0]
     over_jump = math.nan
@@ -143,7 +143,7 @@ def breakdown_limits(path, loading: Loading, geometry: Geometry, material: Mater
     return BreakdownLimits(before_snap, over_jump, before_bifurcation, snap, target, bifurcation)
 
 
-def classify(found: BreakdownLimits, E_B0: float) -> str:
+def failure_type(found: BreakdownLimits, E_B0: float) -> str:
     """The failure type (`TYPES`) of a path with these thresholds at the breakdown field Ē_B0."""
     if not math.isnan(found.before_bifurcation):
         return "breakdown before bifurcation" if E_B0 <= found.before_bifurcation else "bifurcation"
@@ -176,7 +176,7 @@ def failure(path, loading: Loading, geometry: Geometry, material: Material, bifu
         raise InputError("a failure type needs a breakdown field (loading.breakdown)")
     E_B0, k = loading.breakdown, loading.breakdown_exponent
     found = breakdown_limits(path, loading, geometry, material, bifurcation, n)
-    kind = classify(found, E_B0)
+    kind = failure_type(found, E_B0)
     f = lambda lam: margin(lam, loading, geometry, material, n)
     where, reason = None, None
     if kind in ("I", "breakdown before bifurcation"):

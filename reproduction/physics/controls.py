@@ -40,11 +40,6 @@ def is_paper_control(loading: Loading) -> bool:
     return (loading.control, loading.mechanical, loading.electrical) in PAPER_CONTROLS
 
 
-def cavity_volume(lambda_i, geometry: Geometry):
-    """v̄_cav = (r_i/R_o)^3, the cavity volume in units of 4π R_o^3/3."""
-    return (np.asarray(lambda_i) * geometry.R_i) ** 3
-
-
 def electric_terms(lambda_i, electrical: str, geometry: Geometry, material: Material, n: int):
     """(P_mech, c_X) with P̄ = P_mech - X^2 c_X, X = V̄ (electrical "V") or Q̄ ("Q")."""
     terms = radial.pressure_terms if electrical == "V" else radial.charge_terms
@@ -59,7 +54,7 @@ def _electrical_square(lambda_i, loading: Loading, geometry: Geometry, material:
     if loading.control in MECHANICAL_CONTROLS:
         X2 = np.full(lam.shape, loading.fixed**2)
         return X2, P_mech - X2 * c
-    held = loading.fixed if loading.mechanical == "P" else loading.fixed / (cavity_volume(lam, geometry)
+    held = loading.fixed if loading.mechanical == "P" else loading.fixed / (radial.cavity_volume(lam, geometry)
                                                                            + loading.reservoir)
     X2 = (P_mech - held) / c
     # the path starts where the stepped V̄ or Q̄ is 0: rounding may leave its square a hair below zero there
@@ -74,7 +69,7 @@ def stepped_load(lambda_i, loading: Loading, geometry: Geometry, material: Mater
     X2, P = _electrical_square(lambda_i, loading, geometry, material, n)
     if loading.control in ELECTRICAL_CONTROLS:
         return X2
-    v = cavity_volume(lambda_i, geometry)
+    v = radial.cavity_volume(lambda_i, geometry)
     if loading.control == "volume":
         return v * np.ones_like(X2)
     return P if loading.control == "P" else P * (v + loading.reservoir)
@@ -94,7 +89,7 @@ def states(lambda_i, loading: Loading, geometry: Geometry, material: Material,
         V, Q = (X, X * q) if loading.electrical == "V" else (X / q, X)
     else:
         V = Q = np.zeros_like(lam)
-    v = cavity_volume(lam, geometry)
+    v = radial.cavity_volume(lam, geometry)
     return {"lambda_i": lam, "P": P, "V": V, "Q": Q, "E": Q / (lam * geometry.R_i) ** 2, "volume": v,
             "gas": P * (v + loading.reservoir)}
 
@@ -159,7 +154,7 @@ def stepped_value(loading: Loading) -> float:
     return float(value)
 
 
-def equilibria(loading: Loading, geometry: Geometry, material: Material, lambda_range=None,
+def equilibria_under(loading: Loading, geometry: Geometry, material: Material, lambda_range=None,
                n: int = radial.DEFAULT_QUADRATURE) -> np.ndarray:
     """Every λ_i in equilibrium under the loading's loads (the stepped load at its scene value, the other held),
     sorted (there can be three); InputError if none.  Under P̄ and V̄ these are `radial.equilibria`'s."""
@@ -231,7 +226,7 @@ class ControlledPath(stability.LoadingPath):
         return values["P"], values["V"]
 
 
-def loading_path(loading: Loading, geometry: Geometry, material: Material, side: str, lambda_range=None,
+def path_under(loading: Loading, geometry: Geometry, material: Material, side: str, lambda_range=None,
                  n: int = radial.DEFAULT_QUADRATURE) -> stability.LoadingPath:
     """The path of `loading` on `side`, from the state where the stepped load is zero (the natural state, or the
     state the held load makes) to the end of the window, or to where the stepped load would change sign (an
@@ -278,9 +273,9 @@ def inner_impedance_m0(P: float, r_i: float, mechanical: str, reservoir: float =
 
 
 def scene_path(scene, side: str):
-    """The scene's loading path on one side, whatever its control (`loading_path` with the scene's parts)."""
+    """The scene's loading path on one side, whatever its control (`path_under` with the scene's parts)."""
     ld = scene.loading
-    return loading_path(ld, scene.geometry, scene.material, side, ld.lambda_range, scene.numerics.quadrature_points)
+    return path_under(ld, scene.geometry, scene.material, side, ld.lambda_range, scene.numerics.quadrature_points)
 
 
 def m0_terms(state: radial.RadialState, n: int = radial.DEFAULT_QUADRATURE) -> tuple[float, float, float, float]:

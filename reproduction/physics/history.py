@@ -30,8 +30,8 @@ from reproduction.scene import MECHANICAL_CONTROLS, Geometry, Loading, Material
 #: The events that end a history.
 ENDINGS = ("snap-through", "breakdown", "locking", "no equilibrium")
 
-__all__ = ["LoadHistory", "load_history", "Event", "HistoryResult", "integrate", "Stepper", "instantaneous_states",
-           "bifurcation_watch", "ENDINGS"]
+__all__ = ["LoadHistory", "load_history", "HistoryEvent", "HistoryResult", "integrate", "Stepper",
+           "instantaneous_states", "bifurcation_watch", "ENDINGS"]
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,7 @@ def load_history(points) -> LoadHistory:
 
 
 @dataclass(frozen=True)
-class Event:
+class HistoryEvent:
     """Something met along a history: kind, time t (s), inner stretch, the loads, and the mode (bifurcations)."""
 
     kind: str
@@ -235,7 +235,7 @@ class Stepper:
         """(λ_o, P̄, V̄, Q̄) of a state."""
         g = self.grid.geometry
         m, X = self.loads(t)
-        P = float(viscous.pressure(lam_i, X, s, self.grid, self.electrical))
+        P = float(viscous.state_pressure(lam_i, X, s, self.grid, self.electrical))
         V, Q = 0.0, 0.0
         if g.has_de_layer:
             q = float(radial.charge_per_voltage(lam_i, g))
@@ -346,7 +346,7 @@ def integrate(geometry: Geometry, material: Material, model: viscous.Viscoelasti
         bar.__exit__(None, None, None)
     if t < t_end and not any(e.kind in ENDINGS for e in events):
         _, P, V, _ = stepper.state(lam, s, t)
-        events.append(Event("stopped", t, lam, P, V, note=f"max_steps = {max_steps} reached before t = {t_end}"))
+        events.append(HistoryEvent("stopped", t, lam, P, V, note=f"max_steps = {max_steps} reached before t = {t_end}"))
     cols = list(zip(*rows))
     arrays = [np.array(c, dtype=float) for c in cols]
     return HistoryResult(*arrays[:6], np.array(cols[6]), np.array(cols[7]), arrays[8], events, steps, rejected,
@@ -372,16 +372,16 @@ def _start(stepper: Stepper, t0: float):
     return float(brentq(lambda x: stepper.residual(x, s0, t0), grid[k], grid[k + 1], xtol=1e-15, rtol=1e-15))
 
 
-def _end_event(stepper: Stepper, why: str, lam, s, t) -> Event:
+def _end_event(stepper: Stepper, why: str, lam, s, t) -> HistoryEvent:
     """The event that ends a history where no step finds an equilibrium."""
     _, P, V, _ = stepper.state(lam, s, t)
     if why == "locking":
-        return Event("locking", t, lam, P, V, note="the prescribed volume is beyond the Gent locking stretch")
+        return HistoryEvent("locking", t, lam, P, V, note="the prescribed volume is beyond the Gent locking stretch")
     fold = stepper.fold(lam, s, t)
     if fold is None:
-        return Event("no equilibrium", t, lam, P, V, note="no step finds an equilibrium and no fold was found")
+        return HistoryEvent("no equilibrium", t, lam, P, V, note="no step finds an equilibrium and no fold was found")
     _, P_f, V_f, _ = stepper.state(fold, s, t)
-    return Event("snap-through", t, fold, P_f, V_f,
+    return HistoryEvent("snap-through", t, fold, P_f, V_f,
                  note=f"fold of the instantaneous equilibrium; last state λ_i = {lam:.8g} at P̄ = {P:.8g}")
 
 
@@ -420,10 +420,10 @@ class _Watch:
             _, P, V, _ = self.stepper.state(lam, s, t)
             if key == "breakdown":
                 self.broken = True
-                events.append(Event("breakdown", t, lam, P, V))
+                events.append(HistoryEvent("breakdown", t, lam, P, V))
             else:
                 self.found_modes.add(key)
-                events.append(Event("bifurcation", t, lam, P, V, m=int(key)))
+                events.append(HistoryEvent("bifurcation", t, lam, P, V, m=int(key)))
         self.values = new
         return sorted(events, key=lambda e: e.t)
 

@@ -176,6 +176,11 @@ def check_stretch(lambda_i, geometry: Geometry, material: Material) -> None:
 
 
 # --- the three questions of the foundation issue ---------------------------------------------------
+def cavity_volume(lambda_i, geometry: Geometry):
+    """v̄_cav = (r_i/R_o)^3 = (λ_i R_i)^3, the cavity volume in units of 4π R_o^3/3 (real or complex λ_i)."""
+    return (np.asarray(lambda_i) * geometry.R_i) ** 3
+
+
 def pressure(lambda_i, V, geometry: Geometry, material: Material, n: int = DEFAULT_QUADRATURE):
     """P̄ at the inner stretch lambda_i under the voltage V̄ (eq. boundary-condition)."""
     check_stretch(lambda_i, geometry, material)

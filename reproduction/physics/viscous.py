@@ -29,13 +29,13 @@ from reproduction.errors import InputError
 from reproduction.physics import radial
 from reproduction.scene import Geometry, Material
 
-__all__ = ["Branch", "Viscoelastic", "WallGrid", "wall_grid", "branches", "branch_stretch", "viscous_pressure",
-           "pressure", "cavity_volume", "loads_residual", "evolution_rate", "rate_slope", "dissipation_density",
-           "dissipation_rate", "spring_sums", "node_values"]
+__all__ = ["MaxwellBranch", "Viscoelastic", "WallGrid", "wall_grid", "maxwell_branches", "branch_stretch",
+           "viscous_pressure", "state_pressure", "loads_residual", "evolution_rate", "rate_slope",
+           "dissipation_density", "dissipation_rate", "spring_sums", "node_values"]
 
 
 @dataclass(frozen=True)
-class Branch:
+class MaxwellBranch:
     """One Maxwell branch: modulus `mu` (ratio to its layer's equilibrium modulus, >= 0) and relaxation time `tau`
     (seconds, > 0)."""
 
@@ -56,20 +56,20 @@ class Branch:
             raise InputError(f"relaxation time tau_k = {self.tau} s must be positive")
 
 
-def branches(items) -> tuple[Branch, ...]:
-    """Branches from (mu, tau) pairs, {"mu", "tau"} mappings or `Branch`es."""
+def maxwell_branches(items) -> tuple[MaxwellBranch, ...]:
+    """Branches from (mu, tau) pairs, {"mu", "tau"} mappings or `MaxwellBranch`es."""
     out = []
     for item in items or ():
-        if isinstance(item, Branch):
+        if isinstance(item, MaxwellBranch):
             out.append(item)
         elif isinstance(item, dict):
             extra = set(item) - {"mu", "tau"}
             if extra or {"mu", "tau"} - set(item):
                 raise InputError(f"a branch is {{mu = ..., tau = ...}}, got keys {sorted(item)}")
-            out.append(Branch(item["mu"], item["tau"]))
+            out.append(MaxwellBranch(item["mu"], item["tau"]))
         else:
             mu, tau = item
-            out.append(Branch(mu, tau))
+            out.append(MaxwellBranch(mu, tau))
     return tuple(out)
 
 
@@ -81,8 +81,8 @@ class Viscoelastic:
     coating: tuple = ()
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "de", branches(self.de))
-        object.__setattr__(self, "coating", branches(self.coating))
+        object.__setattr__(self, "de", maxwell_branches(self.de))
+        object.__setattr__(self, "coating", maxwell_branches(self.coating))
 
     @property
     def taus(self) -> np.ndarray:
@@ -183,7 +183,7 @@ def viscous_pressure(lambda_i, s, grid: WallGrid):
     return np.sum(grid.w * lam_e * dW / (lam**3 * grid.R))
 
 
-def pressure(lambda_i, X, s, grid: WallGrid, electrical: str = "V"):
+def state_pressure(lambda_i, X, s, grid: WallGrid, electrical: str = "V"):
     """P̄ of the state (eq. V-pressure): X the voltage V̄ (electrical "V") or the charge Q̄ ("Q"); lambda_i scalar,
     real or complex (complex-step derivatives)."""
     terms = radial.pressure_terms if electrical == "V" else radial.charge_terms
@@ -191,20 +191,15 @@ def pressure(lambda_i, X, s, grid: WallGrid, electrical: str = "V"):
     return P_mech[0] - X**2 * c[0] + viscous_pressure(lambda_i, s, grid)
 
 
-def cavity_volume(lambda_i, geometry: Geometry):
-    """v̄_cav = (λ_i R_i)^3 in units of 4π R_o^3/3 (as `controls.cavity_volume`)."""
-    return (lambda_i * geometry.R_i) ** 3
-
-
 def loads_residual(lambda_i, s, mechanical: str, m_value: float, X: float, grid: WallGrid, electrical: str = "V",
                    reservoir: float = 0.0):
     """The mechanical condition of the cavity: P̄ - P̄_held (mechanical "P"), P̄ (v̄_cav + v̄_res) - n̄ ("gas") or
     v̄_cav - v̄ ("volume"), at the electrical load X."""
     if mechanical == "volume":
-        return cavity_volume(lambda_i, grid.geometry) - m_value
-    P = pressure(lambda_i, X, s, grid, electrical)
+        return radial.cavity_volume(lambda_i, grid.geometry) - m_value
+    P = state_pressure(lambda_i, X, s, grid, electrical)
     if mechanical == "gas":
-        return P * (cavity_volume(lambda_i, grid.geometry) + reservoir) - m_value
+        return P * (radial.cavity_volume(lambda_i, grid.geometry) + reservoir) - m_value
     return P - m_value
 
 

@@ -76,6 +76,8 @@ def physics_answer(scene: Scene) -> dict:
         solvers.append("pseudo-arclength continuation")
     if "history" in asks:
         solvers.append("viscoelastic time integration")
+        if scene.material.viscous is not None and scene.material.viscous.solver == "fem":
+            solvers.append("finite elements (dolfinx)")
     return {"layers": [name for name, present in (("de", scene.has_de_layer), ("elastic", scene.has_elastic_layer))
                        if present],
             "electric_field": scene.has_electric_field,
@@ -121,7 +123,7 @@ def fundamental_answer(scene: Scene) -> dict:
     if ld.lambda_i is not None:
         out = {**controls.state_at(ld.lambda_i, ld, g, mat, q), "curve": curve}
     else:
-        roots = controls.equilibria(ld, g, mat, ld.lambda_range, n=q)
+        roots = controls.equilibria_under(ld, g, mat, ld.lambda_range, n=q)
         out = {**scene_loads(scene), "solutions": [controls.state_at(lam, ld, g, mat, q) for lam in roots],
                "curve": curve}
         if controls.stepped_value(ld) == 0.0:  # the stepped load left at zero: the path's start, not a load asked
@@ -456,11 +458,18 @@ def branches(scene: Scene, side: str, store: Store | None = None, quiet: bool = 
 
 
 # --- the whole scene --------------------------------------------------------------------------------------
+def _silent(message: str) -> None:
+    """The finite elements' progress lines of a quiet run: dropped."""
+
+
 def run(scene: Scene, store: Store | None = None, log=None, quiet: bool = False, xdmf: str | None = None,
         fields: str | None = None) -> dict:
     """{ask: answer} for every ask of the scene, plus "physics"; `fields`: the folder the FE asks write their
-    fields into (`<out>/fields`, for ParaView; none without it)."""
+    fields into (`<out>/fields`, for ParaView; none without it); `quiet`: no progress lines, the finite elements'
+    included (`log`, if given, still receives theirs)."""
     store = store or Store(None)
+    if quiet and log is None:
+        log = _silent
     probe_output("the results store", store.root)  # every output writable before any work (one line otherwise)
     probe_output("xdmf", xdmf, folder=False)
     probe_output("fields", fields if scene.needs_finite_elements and scene.fem.fields is not False else None)
@@ -480,11 +489,12 @@ def run(scene: Scene, store: Store | None = None, log=None, quiet: bool = False,
         elif ask == "which_branch":
             out[ask] = which_branch_answer(scene, store, log=log, fields=fields)
         elif ask == "trace":
-            out[ask] = boundary_asks.trace(scene, store, quiet)
+            out[ask] = boundary_asks.trace_answer(scene, store, quiet)
         elif ask == "design":
-            out[ask] = boundary_asks.design(scene, store)
+            out[ask] = boundary_asks.design_answer(scene, store)
         elif ask == "history":
-            out[ask] = store.memo("history", scene.part("geometry", "material", "loading", "stability"),
+            fem_part = ("fem",) if scene.material.viscous.solver == "fem" else ()
+            out[ask] = store.memo("history", scene.part("geometry", "material", "loading", "stability", *fem_part),
                                   lambda: plain(history_ask.history_answer(scene, quiet)))
         seconds = time.perf_counter() - start
         if not quiet and seconds > 1.0:

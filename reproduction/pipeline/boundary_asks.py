@@ -52,7 +52,7 @@ def traced_curve(scene: Scene, curve: str, progress=None) -> dict:
     return plain(traces.turn_curve(scene, side, name, tr.mode, q, qa, qb, (a, b), at=tr.at))
 
 
-def trace(scene: Scene, store: Store | None = None, quiet: bool = True) -> dict:
+def trace_answer(scene: Scene, store: Store | None = None, quiet: bool = True) -> dict:
     """The trace ask's answer (module docstring): each curve read from the store or computed and kept."""
     store = store or Store(None)
     tr, side = scene.trace, scene.trace_side
@@ -79,7 +79,7 @@ def design_parts(scene: Scene) -> dict:
     return {**scene.part(*READS), **scene.part("design")}
 
 
-def design(scene: Scene, store: Store | None = None) -> dict:
+def design_answer(scene: Scene, store: Store | None = None) -> dict:
     """The design ask's answer: the boundary value (`value`), its mode, stretch and loads, which side is suppressed
     and the sensitivities to every other parameter (`reproduction.boundaries.design.design`), through the store."""
     d = scene.design

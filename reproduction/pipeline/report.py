@@ -23,7 +23,7 @@ from reproduction.files import atomic_write, write_csv
 from reproduction.pipeline import physics_answer
 from reproduction.scene import Scene
 
-FIGURES = {"fundamental": "the loading curve: the stepped load against the inner hoop stretch λ_i, with its limit "
+ASK_FIGURES = {"fundamental": "the loading curve: the stepped load against the inner hoop stretch λ_i, with its limit "
                           "points (•, snap-through) and stability thresholds (× in compression, ■ in extension)",
            "stability": "λ_i at the first bifurcation of each mode m along each side of the path; ★ the threshold, "
                         "open triangles the modes without a root in range, dotted the surface (m → ∞) limit",
@@ -126,8 +126,9 @@ def _section(ask: str, answer: dict) -> str:
         lines.append("Loading curve: `fundamental.csv` (the stretches where no real load holds the state are left "
                      "out).\n")
     elif ask == "history":
-        lines.append(f"{answer['steps']} steps (tol {answer['tol']:g}, {answer['quadrature']} Gauss points per "
-                     "layer); the time series: `history.csv`.\n")
+        where = (f"{answer['quadrature']} Gauss points per layer" if "quadrature" in answer
+                 else f"finite elements, {answer['mesh']} mesh, {answer['dofs']} DOFs")
+        lines.append(f"{answer['steps']} steps (tol {answer['tol']:g}, {where}); the time series: `history.csv`.\n")
         lines.append(markdown_table([answer["final"]]))
         lines.append(markdown_table(answer["events"]) if answer["events"] else "No event along the history.\n")
     elif ask == "limit_points":
@@ -194,8 +195,8 @@ def _section(ask: str, answer: dict) -> str:
             if compared:
                 lines.append("Against the axisymmetric model with the same imperfection:\n")
                 lines.append(markdown_table(compared))
-    if ask in FIGURES:
-        lines.append(f"![{FIGURES[ask]}](figures/{ask}.png)\n")
+    if ask in ASK_FIGURES:
+        lines.append(f"![{ASK_FIGURES[ask]}](figures/{ask}.png)\n")
     return "\n".join(lines)
 
 

@@ -22,11 +22,11 @@ from reproduction import files, pipeline
 from reproduction.errors import ConvergenceError, InputError
 from reproduction.pipeline import executors
 from reproduction.progress import Progress
-from reproduction.scene import Scene
+from reproduction.scene import Scene, formats
 from reproduction.scene import sweep as scene_sweep
 from reproduction.store import Store, label_of, plain
 
-__all__ = ["KIND", "points", "point_parts", "headline", "sweep_point", "run_sweep", "write_rows"]
+__all__ = ["KIND", "points", "point_parts", "headline", "sweep_point", "run_sweep", "row_columns", "write_rows"]
 
 #: The store kind of a point's full answer.
 KIND = "sweep-point"
@@ -125,23 +125,56 @@ def sweep_point(argument: tuple[dict, str | None]) -> tuple[dict, bool]:
     return headline(answers), True
 
 
+def row_columns(names: tuple[str, ...], rows: list[dict]) -> list[str]:
+    """The columns of a sweep's rows: the swept fields, every headline column in order of first appearance,
+    `notes` and `reason` last."""
+    return list(dict.fromkeys([*names, *(k for r in rows for k in r if k not in ("notes", "reason")), "notes",
+                               "reason"]))
+
+
 def write_rows(out: Path, names: tuple[str, ...], rows: list[dict], summary: dict) -> None:
     """`<out>/sweep.csv` (`files.write_csv`: the summary as `#` lines, the swept values, every headline column in
     order of first appearance, `notes` and `reason` last) and `<out>/sweep.json` (the summary and the rows, numbers
     in full), both written atomically."""
-    columns = list(dict.fromkeys([*names, *(k for r in rows for k in r if k not in ("notes", "reason")), "notes",
-                                  "reason"]))
+    columns = row_columns(names, rows)
     files.write_csv(out / "sweep.csv", [{c: r.get(c) for c in columns} for r in rows], summary)
     text = json.dumps(plain({**summary, "columns": columns, "rows": rows}), indent=1)
     files.atomic_write(out / "sweep.json", lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
 
 
-def run_sweep(data: Mapping[str, Any], out: Path | None, scheduler: str | None = None, workers: int = 2,
-              quiet: bool = False) -> dict:
-    """Every point of the scene data's `[sweep]`; returns the summary (also `<out>/sweep.json` with the rows):
-    {fields, points, computed, from_store, failed, scheduler, rows}."""
+def run_sweep(data: Mapping[str, Any] | Path | str, out: Path | str | None, scheduler: str | None = None,
+              workers: int = 2, quiet: bool = False, store: Path | str | None = None) -> dict:
+    """Run every point of a scene's `[sweep]` table (the product of its fields' values) through the pipeline.
+
+    Each point is the scene with those values; its answers are kept in the store (kind "sweep-point", keyed on the
+    point's scene and the code version), so that a rerun computes only the points the store lacks.  A point that
+    fails (a load beyond the balloon, no convergence) is a row with its `reason`; the others go on.
+
+    Args:
+        data: the scene with its `[sweep]` table ({"section.field": [values] or "a:b:n"}, docs/scenes.md): a
+            scene file's path (.toml or JSON) or its plain data.
+        out: the folder of `sweep.csv` and `sweep.json` (and of the store, `<out>/store`, unless `store`), or
+            None: nothing written, nothing kept.
+        scheduler: where the points run: None, the local process pool of `workers` processes; "local:N", a local
+            Dask cluster of N workers; "tcp://HOST:PORT", a running Dask scheduler (`executors.executor`).
+        workers: the local pool's processes (scheduler None).
+        quiet: no progress lines on stderr.
+        store: the store's folder, if not `<out>/store` (shared by every worker: on a cluster, a path all see).
+
+    Returns:
+        The summary, also written to `<out>/sweep.json`: `fields` ({name: values}), `points`, `computed`,
+        `from_store`, `failed` (rows with a reason), `lost` (points whose worker failed), `scheduler`, `asks`,
+        `columns` (`row_columns`) and `rows` (one per point, in the order of the product: the swept values and
+        the headline numbers of each ask, `headline`).
+
+    Raises:
+        InputError: the `[sweep]` table or one of its points is not a valid scene, or the scheduler does not answer.
+    """
+    if isinstance(data, (str, Path)):
+        data = formats.read(str(data))
     sweep, cases = points(data)
-    root = None if out is None else str(Path(out).resolve() / "store")
+    root = (str(Path(store).resolve()) if store is not None else
+            None if out is None else str(Path(out).resolve() / "store"))
     store = Store(root)
     rows: list[dict | None] = [None] * len(cases)
     todo, counts = [], {"computed": 0, "from_store": 0, "failed": 0}
@@ -167,7 +200,7 @@ def run_sweep(data: Mapping[str, Any], out: Path | None, scheduler: str | None =
     if not quiet:
         print(f"sweep: {len(cases)} points, {counts['computed']} computed, {counts['from_store']} read from the "
               f"store, {failed} with a reason", file=sys.stderr, flush=True)
-    return {**summary, "rows": rows}
+    return {**summary, "columns": row_columns(sweep.names, rows), "rows": rows}
 
 
 def _compute(ex: executors.Executor, points: list, todo: list[int], root: str | None, rows: list,

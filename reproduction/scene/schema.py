@@ -21,7 +21,7 @@ from typing import Any
 from reproduction.errors import InputError
 
 __all__ = ["Field", "SCHEMA", "quote", "nearest", "plain_value", "plain_section", "check_domain", "domain_text",
-           "LOAD_BOUND", "THICKNESS_MIN"]
+           "LOAD_BOUND", "THICKNESS_MIN", "PARAMETER_FIELDS", "check_parameter", "parameter_domains_text"]
 
 #: Longest quotation of a refused value in a message.
 QUOTE = 40
@@ -53,7 +53,8 @@ class Field:
     "pair" ([min, max]), "texts", "integers", "numbers" (a list or one value), "span" ("NAME=A:B").
     `optional`: null/absent means "none".  `low`, `high`: the closed domain of a number, integer or of every element
     of a list (`open`: "low", "high" or "both" ends excluded), with `why` the reason (what a solver does beyond it);
-    `inf`: infinity ("inf") is meaningful."""
+    `inf`: infinity ("inf") is meaningful.  `domain`: the domain stated in words where it is another field's (the
+    values of a traced or designed parameter: `check_parameter`, called by the part)."""
 
     kind: str
     unit: str = "1"
@@ -67,6 +68,8 @@ class Field:
     open: str = ""
     #: the reason for the upper end, where it differs from the lower end's (`why`)
     why_high: str = ""
+    #: the domain in words, where it is that of the parameter another field names
+    domain: str = ""
 
 
 def _n(low=None, high=None, why="", unit="1", optional=False, inf=False, required=False, open="",
@@ -84,17 +87,20 @@ GENT_HIGH = "above, the stretch limits are not found: write \"inf\" (neo-Hookean
 WHY_LOAD = "beyond it the squared loads overflow the radial integrals"
 LOAD = dict(low=-LOAD_BOUND, high=LOAD_BOUND, why=WHY_LOAD)
 #: a load >= 0 (the response is even in it) or > 0 (an amount, a volume, a field)
-EVEN = dict(low=0.0, high=LOAD_BOUND, why=WHY_LOAD)
-AMOUNT = dict(low=0.0, high=LOAD_BOUND, why=WHY_LOAD, open="low")
+EVEN = dict(low=0.0, high=LOAD_BOUND, why="a magnitude (the response is even in V̄ and Q̄; a reservoir is a volume)",
+            why_high=WHY_LOAD)
+AMOUNT = dict(low=0.0, high=LOAD_BOUND, why="an amount, a volume or a field, positive", why_high=WHY_LOAD, open="low")
 STEPS = "a run of more steps than this takes hours: split it"
 STRETCH = dict(low=1e-3, high=1e3, why="a stretch beyond [1e-3, 1e3] is outside every material's range here")
+RATIO_HIGH = "a radius ratio is at most 1 (1: no such layer)"
+SPAN_DOMAIN = "NAME=A:B, A and B in NAME's domain"
 
 SCHEMA: dict[str, dict[str, Field]] = {
     "geometry": {
         "td": _n(THICKNESS_MIN, 1.0, "below, the radial integrals lose precision (t^d = 1e-300 divides by zero)",
-                 required=True),
+                 required=True, why_high=RATIO_HIGH),
         "te": _n(THICKNESS_MIN, 1.0, "below, the radial integrals lose precision (t^e = 1e-300 gives NaN)",
-                 required=True),
+                 required=True, why_high=RATIO_HIGH),
     },
     "material": {
         "mu_ratio": _n(1e-6, 1e6, "beyond it one layer is rigid or void to the solvers' precision"),
@@ -114,7 +120,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "volume": _n(**AMOUNT, optional=True, unit="4π R_o³/3"),
         "breakdown": _n(**AMOUNT, optional=True, unit="√(μ^d/ε)"),
         "breakdown_exponent": _n(-100.0, 100.0, "beyond, λ_i^k overflows over the stretch range"),
-        "history": Field("points", optional=True),
+        "history": Field("points", optional=True, low=-LOAD_BOUND, high=LOAD_BOUND, why=WHY_LOAD),
     },
     "stability": {
         "modes": Field("modes"), "beyond": Field("modes"), "electrical": TEXT,
@@ -164,15 +170,22 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "curve_points": _i(10, 100000, "fewer points miss the limit points; more take hours"),
     },
     "trace": {
-        "over": Field("span", optional=True), "side": Field("text", optional=True), "curves": Field("texts"),
-        "at": Field("numbers"), "checks": _i(2, 1000, "more checks than this take hours"),
-        "follow_beyond": BOOL, "along": Field("span", optional=True), "mode": _i(1, 2000, "the modes are 1..2000"),
+        "over": Field("span", optional=True, domain=SPAN_DOMAIN), "side": Field("text", optional=True),
+        "curves": Field("texts"), "at": Field("numbers", domain="numbers in the domain of over's parameter (turn: "
+                                              "along's)"),
+        "checks": _i(2, 1000, "more checks than this take hours"), "follow_beyond": BOOL,
+        "along": Field("span", optional=True, domain=SPAN_DOMAIN), "mode": _i(1, 2000, "the modes are 1..2000"),
     },
     "design": {
         "suppress": Field("text", optional=True), "vary": Field("text", optional=True),
-        "range": Field("pair", optional=True),
+        "range": Field("pair", optional=True, domain="[min, max] in vary's domain"),
     },
 }
+
+#: The scene field of each parameter a boundary is traced in or designed by: the values of `[trace] over`, `along`
+#: and `at` and of `[design] range` are held to that field's domain.
+PARAMETER_FIELDS = {"te": ("geometry", "te"), "td": ("geometry", "td"), "mu_ratio": ("material", "mu_ratio"),
+                    "V": ("loading", "V"), "P": ("loading", "P")}
 
 KINDS = {"number": "a number", "integer": "an integer", "text": "a string", "bool": "true or false",
          "modes": "a range \"1-11\" or a list of modes [2, 5]", "pair": "a pair [min, max] of numbers",
@@ -260,9 +273,13 @@ PLAIN_DOMAINS = {"text": "a name", "bool": "true, false", "modes": "m in 1..2000
 def domain_text(section: str, name: str) -> str:
     """The domain of a field as docs/scenes.md states it (its `domain` column)."""
     f = SCHEMA[section][name]
+    if f.domain:
+        return f.domain
     if f.low is None and f.high is None:
         return PLAIN_DOMAINS.get(f.kind, "")
     text = _interval(f) + (" or inf" if f.inf else "")
+    if f.kind == "points":
+        return f"{PLAIN_DOMAINS[f.kind]}: t increasing, value in {text}"
     return text if f.kind in ("number", "integer") else f"{PLAIN_DOMAINS[f.kind]} in {text}"
 
 
@@ -284,12 +301,34 @@ def _within(where: str, f: Field, x: float) -> None:
 
 
 def check_domain(section: str, part: Any) -> None:
-    """Every number of a built part within its field's domain (InputError naming the field and the reason)."""
+    """Every number of a built part within its field's domain (InputError naming the field and the reason); of a
+    list of points [t, value], every value."""
     for name, f in SCHEMA[section].items():
         if f.low is None and f.high is None:
             continue
         value = getattr(part, name)
-        values = value if isinstance(value, tuple) else (value,)
+        values, where = (value if isinstance(value, tuple) else (value,)), f"[{section}] {name}"
+        if f.kind == "points":
+            values, where = tuple(point[1] for point in value or ()), f"{where} value"
         for x in values:
             if isinstance(x, (int, float)) and not isinstance(x, bool):
-                _within(f"[{section}] {name}", f, float(x))
+                _within(where, f, float(x))
+
+
+def check_parameter(where: str, name: str, *values: float) -> None:
+    """Values of the traced or designed parameter `name` within the domain of its scene field (`PARAMETER_FIELDS`):
+    InputError naming `where`, the parameter and the reason.
+
+    Args:
+        where: the field that holds the values ("[trace] at").
+        name: the parameter (te, td, mu_ratio, V, P).
+        values: its values.
+    """
+    section, field = PARAMETER_FIELDS[name]
+    for x in values:
+        _within(f"{where}: {name}", SCHEMA[section][field], float(x))
+
+
+def parameter_domains_text() -> str:
+    """The domain of each traced or designed parameter, as docs/scenes.md states it ("te [0.001, 1]; ...")."""
+    return "; ".join(f"{name} {domain_text(*field)}" for name, field in PARAMETER_FIELDS.items())

@@ -9,7 +9,7 @@ from typing import Any
 from reproduction.errors import InputError
 from reproduction.scene.checks import MAX_MODE, choice, integer, number, pair, parse_modes, positive, steps
 from reproduction.scene.parts import COUNTED_CONTROLS
-from reproduction.scene.schema import check_domain, quote
+from reproduction.scene.schema import check_domain, check_parameter, quote
 
 #: The paper searches m = 1..11; the project's default goes to 60 (the thin-shell end needs more).
 PAPER_MODES = tuple(range(1, 12))
@@ -81,21 +81,34 @@ class StabilitySettings:
 
 
 @dataclass(frozen=True)
-class FemSettings:
+class Stepping:
+    """The pseudo-arclength steps of a finite-element path, in the mean-displacement metric plus the stepped load
+    (the scene keys `ds`, `ds_min`, `ds_max`, `max_steps` of [fem] and [postbuckling]): the first step ds, the
+    bounds ds_min <= ds <= ds_max of the step control, at most max_steps points.  `reproduction.fem.steps` turns
+    them into the continuation's settings."""
+
+    ds: float = 0.01
+    ds_min: float = 1e-6
+    ds_max: float = 0.1
+    max_steps: int = 400
+
+    def check_steps(self, section: str) -> None:
+        """Positive steps with ds_min <= ds <= ds_max and max_steps >= 1 (`section` names the scene table)."""
+        steps(self, section)
+        object.__setattr__(self, "max_steps", integer("max_steps", self.max_steps, 1))
+
+
+@dataclass(frozen=True)
+class FemSettings(Stepping):
     """Finite elements (Section 5): the model (the paper's axisymmetric section, or the whole shell in 3D), the
     mesh density, the bulk modulus ratio K/mu, the linear solver (direct: MUMPS; iterative: for large 3D
-    meshes), and the detection along the fundamental branch (the `fem` ask): pseudo-arclength steps (in the
-    mean-displacement metric plus the stepped load, as for the post-buckling branches), how many bifurcations to
+    meshes), and the detection along the fundamental branch (the `fem` ask): its `Stepping`, how many bifurcations to
     find before stopping, how many eigenvalues of the tangent to compute at each point."""
 
     model: str = "axisymmetric"
     mesh: str = "coarse"
     K: float = 1e3
     solver: str = "direct"
-    ds: float = 0.01
-    ds_min: float = 1e-6
-    ds_max: float = 0.1
-    max_steps: int = 400
     max_bifurcations: int = 1
     nev: int = 6
     # the 3D model: its (2m+1)-fold clusters need more eigenpairs (two clusters of m = 5..6: 24)
@@ -110,14 +123,14 @@ class FemSettings:
         choice("mesh", self.mesh, MESHES)
         choice("linear solver", self.solver, LINEAR_SOLVERS)
         positive(self, ("K",))
-        steps(self, "fem")
-        for name, least in (("max_steps", 1), ("max_bifurcations", 1), ("nev", 1), ("nev_3d", 1)):
+        self.check_steps("fem")
+        for name, least in (("max_bifurcations", 1), ("nev", 1), ("nev_3d", 1)):
             object.__setattr__(self, name, integer(name, getattr(self, name), least))
         check_domain("fem", self)
 
 
 @dataclass(frozen=True)
-class PostbucklingSettings:
+class PostbucklingSettings(Stepping):
     """Post-buckling branches (Section 5.3), followed by pseudo-arclength in P̄ on each side of the loading.
 
     method "imperfect" (the paper's): the mesh moved by delta_A R_o times the critical mode (`shape`: the FE
@@ -126,11 +139,11 @@ class PostbucklingSettings:
     The critical mode is the scene's stability threshold on that side (`stability.modes`).  A branch stops
     when ``|A| > A_max``, P̄ leaves [P_min, P_max], after max_steps, before the inner surface reaches the centre
     (λ_i < lambda_i_min) or the poles touch (gap < pole_gap_min R_o; the model has no contact).
-    ds, ds_min, ds_max: arclength steps in the mean-displacement metric plus P̄.  workers: how many processes
-    compute independent branches side by side (at most the cores; 1: one after the other); not a part of any
-    result.  controls: beyond the paper, the unstable directions under these controls ("Q" charge for voltage,
-    "gas" with a reservoir v̄_res = `reservoir`, or "volume" for pressure) are counted too at every point of a
-    branch (the same states; `fem/axisymmetric/controls.py`), in columns n_unstable_Q, n_unstable_gas,
+    ds, ds_min, ds_max, max_steps: the `Stepping` of the branches, in P̄ (their ds_max is 0.04).  workers: how
+    many processes compute independent branches side by side (at most the cores; 1: one after the other); not a
+    part of any result.  controls: beyond the paper, the unstable directions under these controls ("Q" charge for
+    voltage, "gas" with a reservoir v̄_res = `reservoir`, or "volume" for pressure) are counted too at every point
+    of a branch (the same states; `fem/axisymmetric/controls.py`), in columns n_unstable_Q, n_unstable_gas,
     n_unstable_volume."""
 
     method: str = "imperfect"
@@ -140,10 +153,7 @@ class PostbucklingSettings:
     A_max: float = 0.3
     P_min: float = -1.2
     P_max: float = 0.2
-    ds: float = 0.01
-    ds_min: float = 1e-6
-    ds_max: float = 0.04
-    max_steps: int = 400
+    ds_max: float = 0.04  # the branches' own bound (`Stepping`: the other steps)
     lambda_i_min: float = 0.01
     pole_gap_min: float = 0.02
     workers: int = 2
@@ -170,12 +180,11 @@ class PostbucklingSettings:
                              "set by `signs`")
         object.__setattr__(self, "delta_A", delta)
         positive(self, ("A_max", "lambda_i_min", "pole_gap_min"))
-        steps(self, "postbuckling")
+        self.check_steps("postbuckling")
         for name in ("P_min", "P_max"):
             object.__setattr__(self, name, number(name, getattr(self, name)))
         if not self.P_min <= 0.0 <= self.P_max or self.P_min == self.P_max:
             raise InputError(f"P̄ range [{self.P_min}, {self.P_max}] must contain the load-free start P̄ = 0")
-        object.__setattr__(self, "max_steps", integer("max_steps", self.max_steps, 1))
         object.__setattr__(self, "workers", integer("workers", self.workers, 1))
         check_domain("postbuckling", self)
 
@@ -294,7 +303,9 @@ class TraceSettings:
     def __post_init__(self) -> None:
         for name in ("over", "along"):
             if getattr(self, name) is not None:
-                object.__setattr__(self, name, span_text(*span(f"[trace] {name}", getattr(self, name))))
+                parameter, a, b = span(f"[trace] {name}", getattr(self, name))
+                check_parameter(f"[trace] {name}", parameter, a, b)
+                object.__setattr__(self, name, span_text(parameter, a, b))
         if self.side is not None:
             choice("[trace] side", self.side, ("compression", "extension"))
         curves = (self.curves,) if isinstance(self.curves, str) else tuple(self.curves)
@@ -305,6 +316,9 @@ class TraceSettings:
         object.__setattr__(self, "curves", tuple(dict.fromkeys(curves)))
         at = (self.at,) if isinstance(self.at, (int, float)) else tuple(self.at)
         object.__setattr__(self, "at", tuple(number("[trace] at", v) for v in at))
+        visited = self.along if "turn" in self.curves else self.over  # `at` holds values of this span's parameter
+        if visited is not None:
+            check_parameter("[trace] at", span("[trace] at", visited)[0], *self.at)
         object.__setattr__(self, "checks", integer("[trace] checks", self.checks, 2))
         object.__setattr__(self, "mode", integer("[trace] mode", self.mode, 1))
         if not isinstance(self.follow_beyond, bool):
@@ -351,3 +365,5 @@ class DesignSettings:
         if self.vary is not None:
             object.__setattr__(self, "vary", parameter_name("[design] vary", self.vary, DESIGN_VARIED))
         object.__setattr__(self, "range", pair("[design] range", self.range))
+        if self.range is not None and self.vary is not None:
+            check_parameter("[design] range", self.vary, *self.range)

@@ -5,7 +5,8 @@
 equilibrium modulus μ^d, relaxation times in seconds; `coating_branches` the same for the elastic layer (ratios to
 μ^e); `preset`: a published VHB 4910 set instead of `branches` (`PRESETS`, converted once from physical units);
 `tol`: the local tolerance of the time integration; `quadrature`: Gauss points per layer; `modes`: the modes m >= 1
-whose first bifurcation of the instantaneous state the history ask watches.
+whose first bifurcation of the instantaneous state the history ask watches; `solver`: "radial" (the radial solution
+in time, default) or "fem" (the axisymmetric finite elements of `[fem]`: its mesh and K/mu).
 """
 
 from __future__ import annotations
@@ -18,7 +19,10 @@ from reproduction.errors import InputError
 from reproduction.scene.checks import number
 from reproduction.scene.schema import quote
 
-__all__ = ["Preset", "PRESETS", "ViscousSettings", "viscous_settings", "history_points"]
+__all__ = ["Preset", "PRESETS", "HISTORY_SOLVERS", "ViscousSettings", "viscous_settings", "history_points"]
+
+#: How the history ask integrates: the radial solution in time, or the axisymmetric finite elements.
+HISTORY_SOLVERS = ("radial", "fem")
 
 
 @dataclass(frozen=True)
@@ -84,8 +88,12 @@ class ViscousSettings:
     tol: float = 1e-6
     quadrature: int = 16
     modes: tuple = ()
+    solver: str = "radial"
 
     def __post_init__(self) -> None:
+        if self.solver not in HISTORY_SOLVERS:
+            raise InputError(f"[material.viscous] solver = {quote(self.solver)}: expected one of "
+                             f"{', '.join(HISTORY_SOLVERS)}")
         if self.preset is not None:
             if self.preset not in PRESETS:
                 raise InputError(f"unknown [material.viscous] preset {quote(self.preset)}: expected one of "
@@ -114,7 +122,7 @@ def viscous_settings(value: Any) -> ViscousSettings | None:
         return value
     if not isinstance(value, Mapping):
         raise InputError(f"[material.viscous] must be a table of options, got {quote(value)}")
-    known = {"branches", "coating_branches", "preset", "tol", "quadrature", "modes"}
+    known = {"branches", "coating_branches", "preset", "tol", "quadrature", "modes", "solver"}
     for key in value:
         if key not in known:
             raise InputError(f"unknown option [material.viscous] {quote(key)}: expected one of "

@@ -105,7 +105,7 @@ def detection_fields(scene, side: str, answer: dict, store: Store, folder: str |
     for name, (item, keyed, label) in detection.field_items(scene, side).items():
         path = store.path(item, keyed, label)
         if path is None or not Path(f"{path}.npy").exists():
-            stored = store.path(detection.kind(scene), keyed, label)
+            stored = store.path(detection.store_kind(scene), keyed, label)
             LOG.warning(f"{label}: the fields of the fem ask are not written: its stored detection was computed "
                         f"without its states (fem.fields = false, or under MPI); delete {stored}.json to compute it "
                         "again with them")
@@ -119,7 +119,7 @@ def detection_fields(scene, side: str, answer: dict, store: Store, folder: str |
     stretch = np.array([pt["lambda_bar"] for pt in points])
     mode_times = [float(b[control]) if meaning == "load" and control in b else
                   float(t[np.argmin(np.abs(stretch - b["lambda_i"]))]) for b in answer["bifurcations"]]
-    shell = detection.kind(scene) == "fem3d"
+    shell = detection.store_kind(scene) == "fem3d"
     model = shell_model_for(scene) if shell else model_for(scene)
     states = list(zip(t, arrays["states"]))
     name = f"{label_of(scene, side)}-{'fem3d' if shell else 'fem'}"

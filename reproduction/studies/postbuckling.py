@@ -27,13 +27,12 @@ counts one hit, one that computed counts one miss.
 The amplitude A of Section 5.3 is recorded unsigned; the column A_signed carries the sign of delta A (or of the
 null vector), as in the paper's diagrams.
 
-Side by side.  `compute` hands the branches, critical modes and detections that the store lacks to the process
+Side by side.  `compute_runs` hands the branches, critical modes and detections that the store lacks to the process
 pool (`reproduction.pool`) as jobs of `compute_job`, which fill the store; the readers then find them there.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 from dataclasses import dataclass, field
@@ -52,6 +51,7 @@ from reproduction.fem.axisymmetric import detect, imperfections
 from reproduction.fem.axisymmetric.analysis import departure, instability_report, stability_stretches
 from reproduction.fem.axisymmetric.eigen import EigenSolver
 from reproduction.fem.axisymmetric.problem import BalloonProblem, model_for, ramp
+from reproduction.fem.steps import arclength_settings, direction_of
 from reproduction.log import get
 from reproduction.physics import modes, radial
 from reproduction.scene import Scene
@@ -87,25 +87,21 @@ class BranchRun:
 
 
 # --- what the runs read from the scene ------------------------------------------------------------------------
-def direction(side: str) -> int:
-    if side not in ("compression", "extension"):
-        raise InputError(f"side {side!r}: expected compression or extension")
-    return -1 if side == "compression" else 1
-
-
-#: The continuation of every branch, beyond the defaults of `continuation.Settings`: a quadratic predictor, the two
+#: The continuation of every branch, beyond the defaults of `continuation.Settings`: the cubic predictor, the two
 #: tracked eigenvalues compared above a floor of 1e-2, crossings bracketed by steps of at most 2e-3, the
-#: factorisation reused by the corrector.
-BRANCHES = continuation.Settings(predictor="quadratic", eigen_floor=1e-2, locate_ds=2e-3, reuse_factorisation=True)
+#: factorisation reused by the corrector (refreshed after an iteration that left more than half the residual).
+BRANCH_SETTINGS = continuation.Settings(predictor="cubic", eigen_floor=1e-2, locate_ds=2e-3,
+                                        reuse_factorisation=True, contraction=0.5)
+#: The largest step of the perfect fundamental branch to a threshold (`critical_mode`).
+THRESHOLD_DS_MAX = 0.02
 
 
 def settings(scene, side: str, **changes) -> continuation.Settings:
-    """The continuation of the branches (`BRANCHES`): arclength in the mean-displacement metric plus P̄, the steps,
-    range and length of `scene.postbuckling`."""
+    """The continuation of the branches (`BRANCH_SETTINGS`): arclength in the mean-displacement metric plus P̄, the
+    steps, range and length of `scene.postbuckling`."""
     pb = scene.postbuckling
-    base = dict(ds=pb.ds, ds_min=pb.ds_min, ds_max=pb.ds_max, direction=direction(side), p_min=pb.P_min,
-                p_max=pb.P_max, max_steps=pb.max_steps)
-    return dataclasses.replace(BRANCHES, **{**base, **changes})
+    limits = {"p_min": pb.P_min, "p_max": pb.P_max}
+    return arclength_settings(pb, direction_of(side), BRANCH_SETTINGS, **{**limits, **changes})
 
 
 def stop_rule(scene) -> Callable:
@@ -134,7 +130,7 @@ def _check(scene, side: str) -> None:
         raise InputError("post-buckling branches are followed in P̄ (Section 5.3): the loading control must be P")
     if scene.fem.model != "axisymmetric":
         raise InputError(f"fem.model = {scene.fem.model!r}: the post-buckling runs use the axisymmetric model")
-    direction(side)
+    direction_of(side)
 
 
 # --- problems and their start ------------------------------------------------------------------------------------
@@ -151,7 +147,7 @@ def problem_for(scene, side: str, critical: dict | None = None, delta: float = 0
             state = radial.state_at_stretch(critical["lambda_i"], scene.loading.V, scene.geometry, scene.material)
             imperfections.impedance(model.msh, scene.geometry, modes.mode_at(scene, side, critical), state, delta)
         else:
-            imperfections.field(model, vector, delta)
+            imperfections.perturb_mesh(model, vector, delta)
         model.refresh_reference()  # the surfaces and the cavity of the perturbed section
     pb = scene.postbuckling
     return BalloonProblem(model, "P", track=track, sign=sign, holds=pb.controls, reservoir=pb.reservoir)
@@ -169,9 +165,9 @@ def critical_mode(scene, side: str, critical: dict, store: Store, quiet: bool = 
     `eigen.EigenSolver` (max |u_R| = 1 on the outer surface), signed so that its Legendre coefficient c_m > 0."""
     def eigenvector() -> np.ndarray:
         problem = problem_for(scene, side, track=0)
-        lam_c, sign = critical["lambda_i"], direction(side)
+        lam_c, sign = critical["lambda_i"], direction_of(side)
         result = continuation.pseudo_arclength(problem, _loaded(problem, scene.loading.V), 0.0,
-                                               settings(scene, side, ds_max=0.02),
+                                               settings(scene, side, ds_max=THRESHOLD_DS_MAX),
                                                stop=lambda pt: sign * (pt.data["lambda_bar"] - lam_c) >= 0,
                                                label=f"{label_of(scene, side)} to the threshold", quiet=quiet)
         if result.status != "stopped":
@@ -281,9 +277,9 @@ def _imperfect_parts(scene, side: str, critical: dict, delta: float) -> tuple[di
 def branch_runs(scene, side: str, critical: dict, store: Store, quiet: bool = True) -> list[BranchRun]:
     """The post-buckling branches of Section 5.3 of `scene` on `side`, from the stability threshold `critical`
     ({m, lambda_i, P, V}): one per sign of `scene.postbuckling.signs` (method "imperfect") or +-phi ("switch").
-    Branches not yet in the store are first computed side by side (`compute`)."""
+    Branches not yet in the store are first computed side by side (`compute_runs`)."""
     _check(scene, side)
-    compute([(scene, side, critical)], store, quiet=quiet)
+    compute_runs([(scene, side, critical)], store, quiet=quiet)
     if scene.postbuckling.method == "switch":
         return _switched(scene, side, critical, store, quiet)[0]
     pb = scene.postbuckling
@@ -405,7 +401,7 @@ def normal_form(scene, side: str, critical: dict, store: Store, quiet: bool = Tr
                                    f"({path.result.status})")
         event, problem = events[0], path.problem
         heading = float(np.sign(path.result.branch[event.index].data["tangent_p"]))
-        found = detect.classify(event, problem, heading)
+        found = detect.event_record(event, problem, heading)
         m = found["m"]
         pair = min((q for q in problem.spectrum(event.x, event.p).pairs if q.mode == m), key=lambda q: abs(q.value))
         phi = pair.vector * np.sign(pair.legendre[m])
@@ -477,7 +473,7 @@ def follow(scene, side: str, critical: dict, store: Store, quiet: bool = False, 
 
 
 # --- side by side ---------------------------------------------------------------------------------------------------
-def compute(items, store: Store, workers: int | None = None, quiet: bool = True) -> None:
+def compute_runs(items, store: Store, workers: int | None = None, quiet: bool = True) -> None:
     """Compute into the store, side by side in worker processes (`reproduction.pool`), what the (scene, side,
     critical) `items` need and the store cannot answer yet: the critical modes, then every branch (one job per
     sign; a switched pair is one job), and the finite-element detection of a scene that asks "fem" (critical
@@ -496,7 +492,7 @@ def compute(items, store: Store, workers: int | None = None, quiet: bool = True)
     if workers < 2 or (sum(not j.needs for j in jobs.values()) < 2
                        and sum(j.argument["kind"] != "mode" for j in jobs.values()) < 2):
         return
-    done = pool.run(list(jobs.values()), workers, "finite elements side by side", quiet)
+    done = pool.run_jobs(list(jobs.values()), workers, "finite elements side by side", quiet)
     store.misses += sum(job.error is None for job in done)
 
 

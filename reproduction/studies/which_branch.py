@@ -52,8 +52,10 @@ from reproduction.errors import ConvergenceError, InputError
 from reproduction.fem.axisymmetric import detect, imperfections
 from reproduction.fem.axisymmetric.problem import natural_to
 from reproduction.fem.shell import detect as detect3d
+from reproduction.fem.steps import arclength_settings, direction_of
 from reproduction.log import progress
 from reproduction.physics import harmonics
+from reproduction.scene.settings import Stepping
 from reproduction.store import Store
 from reproduction.studies import postbuckling
 
@@ -127,16 +129,17 @@ def _departure(problem, x, p, m: int, offset: np.ndarray) -> np.ndarray:
     return c
 
 
-#: The continuation of the imperfect paths, beyond the defaults of `continuation.Settings`: steps of at most 2e-2,
-#: the factorisation reused, and a corrector that gives up after three poor Newton steps (each factorisation of
-#: the 3D shell costs tens of seconds).  The step grows back at once after a failure (no calm_points): a typed
-#: path passes branch points where every corrector fails, and held short steps creep towards them without end
-#: (docs/fem3d.md, "What the paths cost").
-PATHS = continuation.Settings(ds_max=2e-2, reuse_factorisation=True, stall_factorisations=3)
+#: The steps of the imperfect paths: those of `Stepping` with steps of at most 2e-2, at most 80 points.
+PATH_STEPS = Stepping(ds_max=2e-2, max_steps=80)
+#: Their continuation beyond the defaults of `continuation.Settings`: the factorisation reused, and a corrector that
+#: gives up after three poor Newton steps (each factorisation of the 3D shell costs tens of seconds).  The step grows
+#: back at once after a failure (no calm_points): a typed path passes branch points where every corrector fails, and
+#: held short steps creep towards them without end (docs/fem3d.md, "What the paths cost").
+PATHS = continuation.Settings(reuse_factorisation=True, stall_factorisations=3)
 
 
 def _settings(side: str, max_steps: int) -> continuation.Settings:
-    return dataclasses.replace(PATHS, direction=-1 if side == "compression" else 1, max_steps=max_steps)
+    return arclength_settings(PATH_STEPS, direction_of(side), PATHS, max_steps=max_steps)
 
 
 def _path_rows(problem, result, m: int, offset: np.ndarray) -> list[dict]:
@@ -182,7 +185,7 @@ def fundamental_at(problem, a, P: float) -> np.ndarray:
 
 
 def imperfect_path(problem, x_start, P_start: float, coefficients: np.ndarray, side: str,
-                   amplitude: float, A_end: float, max_steps: int = 80, label: str = "",
+                   amplitude: float, A_end: float, max_steps: int = PATH_STEPS.max_steps, label: str = "",
                    quiet: bool = True) -> dict:
     """The path of the shell whose mesh is moved radially by amplitude f, f = sum_k c_k Y_mk with the given
     coefficients (|c| = sqrt(4 pi): f of unit RMS), from the perfect fundamental state (x_start, P_start) through

@@ -119,7 +119,7 @@ def test_necking_meets_the_snap_through_at_a_small_pressure():
     crossing at P̄ = 2.5e-4, where the fresh m = 1 root and the voltage maximum agree to 1e-8."""
     scene = coated(te=1.0, electrical="grounded-interface", mu_ratio=10.0)
     family = trace.Family(scene, "extension", "P")
-    P, lam = trace.solve(family, "common", (1, trace.LOAD), 0.0, 1.3007)
+    P, lam = trace.solve(family, "common", (1, trace.LOAD_KEY), 0.0, 1.3007)
     assert 0.0 < P < 1e-3
     g, mat = Geometry(0.9, 1.0), Material(mu_ratio=10.0)
     assert radial.voltage_limit_points(P, g, mat)[0].lambda_i == pytest.approx(lam, abs=1e-8)

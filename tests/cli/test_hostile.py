@@ -18,7 +18,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from reproduction import pipeline
+from reproduction import interrupt, pipeline
 from reproduction.cli import main
 from reproduction.continuation.branch import Branch
 from reproduction.errors import InputError
@@ -257,6 +257,61 @@ def test_a_resumed_branch_writes_the_same_table(tmp_path):
 
 
 # --- interrupts -----------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("argv, orig_argv, expected", [
+    (["-m"], ["python3", "-m", "reproduction", "critical"], True),
+    (["-m"], ["python3", "-Im", "reproduction"], True),
+    (["-m"], ["python3", "-mreproduction", "run"], True),
+    (["-m"], ["python3", "-X", "frozen_modules=off", "-W", "ignore", "-m", "reproduction.__main__"], True),
+    (["-m"], ["python3", "-Xfrozen_modules=off", "-m", "figures", "reproduction"], False),
+    (["-m"], ["python3", "-m", "pytest", "tests"], False),
+    (["/work/.venv/bin/pytest", "tests"], ["python3", "/work/.venv/bin/pytest", "tests"], False),
+    (["/work/reproduction/__main__.py"], ["python3", "/work/reproduction/__main__.py"], True),
+    (["reproduction/"], ["python3", "reproduction/"], True),
+    ([], [], False),
+])
+def test_only_the_command_line_takes_ctrl_c_while_loading(argv, orig_argv, expected):
+    """`python -m reproduction` (however the interpreter's options are written) installs the loading-time handler;
+    a library user, the tests and `python -m figures` keep Python's."""
+    assert interrupt.command_line(argv, orig_argv) is expected
+
+
+def _interrupt_after_numpy_loads(delay: float) -> tuple[int, str]:
+    """Run `critical`, send SIGINT `delay` s after numpy's extension appears in its memory map (numpy, then scipy,
+    load for about two seconds after the project's first statement ran), and return (exit code, stderr)."""
+    process = subprocess.Popen([sys.executable, "-m", "reproduction", "critical", "--td", "0.9", "--te", "0.95",
+                                "--V", "0.1"], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.monotonic() + 60.0
+        while process.poll() is None and time.monotonic() < deadline:
+            try:
+                if "_multiarray_umath" in Path(f"/proc/{process.pid}/maps").read_text():
+                    break
+            except OSError:
+                break
+            time.sleep(0.002)
+        time.sleep(delay)
+        assert process.poll() is None, "critical ended before it was interrupted"
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    return process.returncode, err
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.05, 0.3, 1.0])
+def test_ctrl_c_while_the_libraries_load_is_one_line_and_exit_130(delay):
+    """From the project's first statement on, Ctrl-C is one line and exit 130: while numpy and scipy load (delay
+    0: the loading-time line), and once the command runs (the command line's own line)."""
+    code, err = _interrupt_after_numpy_loads(delay)
+    assert code == 130 and "Traceback" not in err, (code, err[-500:])
+    assert err.count("\n") == 1 and err.startswith("interrupted"), err
+    if delay == 0.0:
+        assert err.strip() == interrupt.LINE
+
+
 def _figure_run(tmp_path, *names):
     env = dict(os.environ, REPRODUCTION_FIGURES_OUT=str(tmp_path), PYTHONPATH=str(ROOT), REPRODUCTION_STORE="")
     # SIGINT at its default in the child, as in a terminal: a suite run as a background job (`make test &`) ignores

@@ -448,7 +448,7 @@ def test_keep_last_states_only(tmp_path):
 
 def test_bad_settings_raise_input_error():
     with pytest.raises(InputError, match="predictor"):
-        continuation.Settings(predictor="cubic")
+        continuation.Settings(predictor="quartic")
     with pytest.raises(InputError, match="ds_min"):
         continuation.Settings(ds=1.0, ds_max=0.5)
     with pytest.raises(InputError, match="no saved branch"):

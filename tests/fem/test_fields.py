@@ -139,10 +139,10 @@ def test_fields_false_turns_them_off_and_other_values_are_refused(tmp_path):
         scene.replace(fem={"fields": "no"})
 
 
-def test_the_fem_ask_writes_its_fundamental_path_with_the_mode_at_its_bifurcation(tmp_path):
+def test_the_fem_ask_writes_its_fundamental_path_with_the_mode_at_its_bifurcation(tmp_path, capsys):
     """The example's balloon asked for `fem`: one step per point of the detection, at its load (monotone up to the
     bifurcation), and the critical mode at the located bifurcation's load; a rerun from the store writes them
-    again."""
+    again.  A quiet run prints nothing, the finite elements' progress included."""
     from reproduction import pipeline
     from reproduction.scene import Scene
     from reproduction.store import Store
@@ -150,6 +150,7 @@ def test_the_fem_ask_writes_its_fundamental_path_with_the_mode_at_its_bifurcatio
     scene = Scene.load(EXAMPLE).replace(asks=("fem",))
     store, folder = Store(tmp_path / "store"), tmp_path / "fields"
     (answer,) = pipeline.run(scene, store, quiet=True, fields=str(folder))["fem"].values()
+    assert capsys.readouterr().err == ""
     (entry,) = answer["fields"]
     fields = series(folder / entry["series"])
     loads = [pt["P"] for pt in answer["points"]]

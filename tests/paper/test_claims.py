@@ -1,16 +1,16 @@
 """Every published number or statement in the registry: it holds, or differs exactly as documented (and then what
 the project finds instead holds, within its own tolerance).  One store per session: the claims share the scenes
-they read, as they share the figures' store in `make archive`."""
+they read, as they share the figures' store in `make archive` (the session's `paper_store`, which the viscoelastic
+figures' test fills too)."""
 
 import pytest
 
 from reproduction.paper.claims import CLAIMS, Context
-from reproduction.store import Store
 
 
 @pytest.fixture(scope="session")
-def context(tmp_path_factory):
-    return Context(Store(tmp_path_factory.mktemp("claims-store")), mesh="coarse")
+def context(paper_store):
+    return Context(paper_store, mesh="coarse")
 
 
 def test_the_registry_lists_the_sections_in_the_papers_order():

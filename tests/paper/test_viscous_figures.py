@@ -27,11 +27,12 @@ def read_csv(path: Path):
 
 
 @pytest.fixture(scope="module")
-def out(tmp_path_factory):
-    """`python -m figures viscous_ramps viscous_creep viscous_rate` into a fresh folder (store included)."""
+def out(tmp_path_factory, paper_store):
+    """`python -m figures viscous_ramps viscous_creep viscous_rate` into a fresh folder, with the session's store of
+    the paper's scenes (the claims read the same ramps: computed once)."""
     folder = tmp_path_factory.mktemp("viscous-figures")
-    env = dict(os.environ, REPRODUCTION_FIGURES_OUT=str(folder), PYTHONPATH=str(ROOT))
-    env.pop("REPRODUCTION_STORE", None)
+    env = dict(os.environ, REPRODUCTION_FIGURES_OUT=str(folder), PYTHONPATH=str(ROOT),
+               REPRODUCTION_STORE=str(paper_store.root))
     done = subprocess.run([sys.executable, "-m", "figures", *NAMES], cwd=ROOT, env=env, capture_output=True,
                           text=True, timeout=900)
     assert done.returncode == 0, done.stderr
@@ -77,12 +78,12 @@ def test_ramps_lie_between_the_relaxed_and_instantaneous_elastic_curves(out):
     assert len(snaps) == 3
 
 
-def test_the_marked_instability_time_is_the_history_answers_event_time(out):
+def test_the_marked_instability_time_is_the_history_answers_event_time(out, paper_store):
     """viscous_creep marks the first event of the history ask (read back from the figures' store): the same time to
     1e-9 s in its parameters and its event rows, and the CSV's series ends at it."""
     parameters, rows = read_csv(out / "viscous_creep.csv")
     assert {"series", "t", "lambda_i", "P", "V", "xi_inner_0", "xi_outer_0", "dissipated", "kind"} <= set(rows[0])
-    answer = pipeline.run(ve.creep_scene(), Store(out / "store"), quiet=True)["history"]
+    answer = pipeline.run(ve.creep_scene(), Store(paper_store.root), quiet=True)["history"]
     first = ve.event(answer)
     assert first["kind"] == "snap-through"
     assert parameters["first_instability"]["t"] == pytest.approx(first["t"], abs=1e-9)

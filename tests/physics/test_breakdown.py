@@ -18,7 +18,7 @@ VOLTAGE = Loading(control="V", P=0.0)
 
 
 def thresholds_of(loading, g=DE, mat=GENT, bifurcation=None):
-    path = controls.loading_path(loading, g, mat, "extension")
+    path = controls.path_under(loading, g, mat, "extension")
     return path, breakdown.breakdown_limits(path, loading, g, mat, bifurcation)
 
 
@@ -37,10 +37,10 @@ def test_the_types_of_fig1_by_hand(k):
     at_target = controls.state_at(target, ld, g, mat)
     assert at_target["V"] == pytest.approx(snap["V"], rel=1e-10)     # the target holds the snap's loads
     assert found.over_jump == pytest.approx(at_target["E"] / target**k, rel=1e-9)
-    assert breakdown.classify(found, 1e-3) == "I" and breakdown.classify(found, 1e6) == "III"
+    assert breakdown.failure_type(found, 1e-3) == "I" and breakdown.failure_type(found, 1e6) == "III"
     for level, below, above in ((found.before_snap, "I", "II"), (found.over_jump, "II", "III")):
-        assert breakdown.classify(found, level * (1 - 1e-9)) == below
-        assert breakdown.classify(found, level * (1 + 1e-9)) == above
+        assert breakdown.failure_type(found, level * (1 - 1e-9)) == below
+        assert breakdown.failure_type(found, level * (1 + 1e-9)) == above
 
 
 def test_without_a_stiffened_branch_the_snap_ends_at_locking():
@@ -50,15 +50,15 @@ def test_without_a_stiffened_branch_the_snap_ends_at_locking():
     g, mat = COATED
     path, found = thresholds_of(VOLTAGE, g, mat)
     assert found.snap["V"] == pytest.approx(1.640446, abs=1e-6) and found.target is None
-    assert breakdown.classify(found, found.before_snap * (1 + 1e-9)) == "II"
-    assert breakdown.classify(found, found.over_jump * (1 + 1e-9)) == "locking"
+    assert breakdown.failure_type(found, found.before_snap * (1 + 1e-9)) == "II"
+    assert breakdown.failure_type(found, found.over_jump * (1 + 1e-9)) == "locking"
 
 
 def test_the_breakdown_state_and_where_the_path_ends():
     """Type I at Ē_B0 = 0.8 (k = 1): the reported state has Ē = Ē_B0 λ_i^k, lies before the snap-through, and the
     path ended at breakdown stops there."""
     ld = dataclasses.replace(VOLTAGE, breakdown=0.8, breakdown_exponent=1.0)
-    path = controls.loading_path(ld, DE, GENT, "extension")
+    path = controls.path_under(ld, DE, GENT, "extension")
     fail = breakdown.failure(path, ld, DE, GENT)
     assert fail["type"] == "I"
     assert fail["E"] == pytest.approx(0.8 * fail["lambda_i"], rel=1e-12)
@@ -83,8 +83,8 @@ def test_charge_control_never_snaps_into_breakdown():
     ld = Loading(control="Q", P=0.0)
     path, found = thresholds_of(ld)
     assert found.snap is None and math.isnan(found.over_jump)
-    assert breakdown.classify(found, 0.9 * found.before_snap) == "I"
-    assert breakdown.classify(found, 1.1 * found.before_snap) == "none"
+    assert breakdown.failure_type(found, 0.9 * found.before_snap) == "I"
+    assert breakdown.failure_type(found, 1.1 * found.before_snap) == "none"
 
 
 def test_a_bifurcation_before_the_snap_through():
@@ -95,10 +95,11 @@ def test_a_bifurcation_before_the_snap_through():
     _, found = thresholds_of(VOLTAGE, bifurcation=early)
     field = controls.state_at(1.2, VOLTAGE, DE, GENT)["E"]
     assert found.before_bifurcation == pytest.approx(field, rel=1e-12)
-    assert breakdown.classify(found, field * (1 - 1e-9)) == "breakdown before bifurcation"
-    assert breakdown.classify(found, field * (1 + 1e-9)) == "bifurcation"
+    assert breakdown.failure_type(found, field * (1 - 1e-9)) == "breakdown before bifurcation"
+    assert breakdown.failure_type(found, field * (1 + 1e-9)) == "bifurcation"
     _, late = thresholds_of(VOLTAGE, bifurcation={**early, "lambda_i": 1.35})
-    assert math.isnan(late.before_bifurcation) and breakdown.classify(late, 2.0) == breakdown.classify(plain, 2.0)
+    assert math.isnan(late.before_bifurcation)
+    assert breakdown.failure_type(late, 2.0) == breakdown.failure_type(plain, 2.0)
 
 
 def test_the_pipeline_ends_the_path_at_breakdown():
@@ -126,8 +127,8 @@ def test_bad_breakdown_settings_are_refused_and_a_broken_start_ends_at_once():
     with pytest.raises(InputError, match="needs a DE layer"):
         Scene(Geometry(1.0, 0.8), loading=Loading(breakdown=1.0))
     ld = Loading(control="P", V=0.3, breakdown=0.1)   # the pressure-free state at V̄ = 0.3 has Ē = 0.3427
-    path = controls.loading_path(ld, DE, GENT, "extension")
+    path = controls.path_under(ld, DE, GENT, "extension")
     assert breakdown.ended(path, ld).end == path.start
     assert breakdown.failure(path, ld, DE, GENT)["lambda_i"] == path.start
     with pytest.raises(InputError, match="needs a breakdown field"):
-        breakdown.failure(controls.loading_path(VOLTAGE, DE, GENT, "extension"), VOLTAGE, DE, GENT)
+        breakdown.failure(controls.path_under(VOLTAGE, DE, GENT, "extension"), VOLTAGE, DE, GENT)

@@ -33,7 +33,7 @@ def test_the_charge_is_r2_Dr_and_gives_the_voltage_and_the_field():
 def loadings_through(lam, g, mat, reservoir=0.7):
     """The state at λ_i = lam under V̄ = 0.3, and a loading of every control whose path passes through it."""
     base = controls.state_at(lam, Loading(control="P", V=0.3), g, mat)
-    P, Q, v = base["P"], base["Q"], float(controls.cavity_volume(lam, g))
+    P, Q, v = base["P"], base["Q"], float(radial.cavity_volume(lam, g))
     n = P * (v + reservoir)
     return base, [Loading(control="P", V=0.3, P=P), Loading(control="P", Q=Q, P=P), Loading(control="V", P=P, V=0.3),
                   Loading(control="Q", P=P, Q=Q), Loading(control="gas", V=0.3, gas_amount=n, reservoir=reservoir),
@@ -52,7 +52,7 @@ def test_the_same_state_under_every_control(g, mat):
         state = controls.state_at(1.3, ld, g, mat)
         for key in ("P", "V", "Q", "E"):
             assert state[key] == pytest.approx(base[key], rel=1e-11), (ld.control, ld.electrical, key)
-        roots = controls.equilibria(ld, g, mat)
+        roots = controls.equilibria_under(ld, g, mat)
         assert np.min(np.abs(roots - 1.3)) < 1e-10, (ld.control, ld.mechanical, ld.electrical, roots)
 
 
@@ -66,7 +66,7 @@ def test_the_paper_controls_are_the_radial_solution():
         assert [p["kind"] for p in ours] == [p.kind for p in theirs]
         for a, b in zip(ours, theirs):
             assert (a["lambda_i"], a["P"], a["V"]) == pytest.approx((b.lambda_i, b.P, b.V), rel=1e-12)
-    roots = controls.equilibria(Loading(control="P", V=0.3, P=0.05), g, mat)
+    roots = controls.equilibria_under(Loading(control="P", V=0.3, P=0.05), g, mat)
     np.testing.assert_allclose(roots, radial.equilibria(0.05, 0.3, g, mat), rtol=1e-12)
 
 
@@ -91,7 +91,7 @@ def test_the_m0_increment_bifurcates_at_the_limit_points_of_the_control(name):
     """The m = 0 incremental problem under each held pair (Stroh rows at M = 0 with the control's face and electrode
     conditions) is singular exactly at the limit points of the stepped load along the path: to 1e-8 in λ_i."""
     g, mat, ld = M0_CASES[name]
-    path = controls.loading_path(ld, g, mat, "extension")
+    path = controls.path_under(ld, g, mat, "extension")
     top = min(path.end, 4.0)
     lam = np.linspace(path.start + 1e-6, top, 160)
     D = controls.m0_determinant(lam, ld, g, mat)
@@ -124,7 +124,7 @@ def test_thin_neo_hookean_membrane_under_charge_and_voltage():
 def test_charge_control_removes_the_snap_through_of_the_DE_monolayer():
     """t^d = 0.9, t^e = 1, P̄ = 0: Q̄(λ_i) increases along the whole path while V̄(λ_i) has its maximum."""
     charged = Loading(control="Q", P=0.0)
-    path = controls.loading_path(charged, DE, GENT, "extension")
+    path = controls.path_under(charged, DE, GENT, "extension")
     Q = controls.states(np.linspace(path.start + 1e-9, path.end, 2000), charged, DE, GENT)["Q"]
     assert np.all(np.diff(Q) > 0) and controls.limit_points(charged, DE, GENT) == []
     peak = controls.limit_points(Loading(control="V", P=0.0), DE, GENT)[0]
@@ -140,7 +140,7 @@ def test_the_pressure_maximum_moves_under_charge_control():
     h = 1e-3
     g, nh = Geometry(1 - h, 1.0), Material.neo_hookean()
     V = 0.3
-    start = controls.loading_path(Loading(control="P", V=V), g, nh, "extension").start
+    start = controls.path_under(Loading(control="P", V=V), g, nh, "extension").start
     Q0 = controls.state_at(start, Loading(control="P", V=V), g, nh)["Q"]
     at_Q = controls.limit_points(Loading(control="P", Q=Q0), g, nh)[0]
     at_V = controls.limit_points(Loading(control="P", V=V), g, nh)[0]
@@ -149,7 +149,7 @@ def test_the_pressure_maximum_moves_under_charge_control():
     assert at_Q["lambda_i"] == pytest.approx((7 * (1 + (V * lam_V**4) ** 2)) ** (1 / 6), abs=h)
     assert at_V["lambda_i"] == pytest.approx(brentq(lambda x: -x**-2 + 7 * x**-8 - V**2, 1.0, 2.0), abs=h)
     # Gent, t^d = 0.9: the numbers of docs/incremental.md §10
-    start = controls.loading_path(Loading(control="P", V=V), DE, GENT, "extension").start
+    start = controls.path_under(Loading(control="P", V=V), DE, GENT, "extension").start
     Q0 = controls.state_at(start, Loading(control="P", V=V), DE, GENT)["Q"]
     at_Q = controls.limit_points(Loading(control="P", Q=Q0), DE, GENT)[0]
     at_V = controls.limit_points(Loading(control="P", V=V), DE, GENT)[0]
@@ -174,7 +174,7 @@ def test_gas_control_between_pressure_and_volume_control():
         assert controls.limit_points(Loading(control="volume", V=V), DE, GENT) == []
     (alone,) = controls.limit_points(Loading(control="gas", V=0.3), DE, GENT)
     assert alone["kind"] == "maximum" and alone["lambda_i"] == pytest.approx(2.891159, abs=1e-6)
-    assert controls.loading_path(Loading(control="gas", V=0.3), DE, GENT, "extension").end < 4.19
+    assert controls.path_under(Loading(control="gas", V=0.3), DE, GENT, "extension").end < 4.19
 
 
 def test_bifurcations_m_ge_1_belong_to_the_states():
@@ -215,8 +215,8 @@ def test_pipeline_answers_carry_every_load():
     (lambda: Scene(DE, loading=Loading(control="Q", gas_amount=0.2), asks=("fem",)), "is not built"),
     (lambda: Scene(DE, loading=Loading(control="P", Q=0.2), asks=("postbuckling",)), "is not built"),
     (lambda: Scene(DE, loading=Loading(control="Q"), asks=("fem",), fem=FemSettings(model="3d")), "is not built"),
-    (lambda: controls.equilibria(Loading(control="gas", V=0.1), DE, GENT), "needs the load"),
-    (lambda: controls.loading_path(Loading(control="gas"), DE, GENT, "compression"), "runs on the side"),
+    (lambda: controls.equilibria_under(Loading(control="gas", V=0.1), DE, GENT), "needs the load"),
+    (lambda: controls.path_under(Loading(control="gas"), DE, GENT, "compression"), "runs on the side"),
 ])
 def test_bad_controls_are_refused_with_a_reason(make, words):
     with pytest.raises(InputError, match=words):

@@ -53,11 +53,11 @@ def test_zero_branch_moduli_reproduce_the_elastic_answers():
 
 
 def test_charge_and_volume_controls_reproduce_the_elastic_answers():
-    """Zero branch moduli under the other controls: the charge at a held pressure (`controls.equilibria`), and a
+    """Zero branch moduli under the other controls: the charge at a held pressure (`controls.equilibria_under`), and a
     prescribed cavity volume (λ_i = v^(1/3)/R_i, P̄ from `radial.pressure`)."""
     model = viscous.Viscoelastic(de=[(0.0, 1.0)])
     res = run([[0.0, 0.0], [1.0, 0.2]], loading=Loading(control="Q", P=0.05), model=model, n=8)
-    want = controls.equilibria(Loading(control="Q", P=0.05, Q=0.2), GEOMETRY, MATERIAL)[0]
+    want = controls.equilibria_under(Loading(control="Q", P=0.05, Q=0.2), GEOMETRY, MATERIAL)[0]
     assert abs(res.lambda_i[-1] - want) < 1e-10 and res.Q[-1] == pytest.approx(0.2, abs=1e-14)
     v0 = GEOMETRY.R_i**3
     res = run([[0.0, v0], [1.0, 2.0 * v0]], loading=Loading(control="volume", V=0.05, volume=1.0), model=model, n=8)
@@ -199,7 +199,7 @@ def test_instantaneous_state_is_consistent_with_the_viscous_balance():
                               10)
     s = res.s_final
     assert np.ptp(s[0, stepper.grid.in_de]) > 1e-3  # the field varies through the wall
-    P = lambda lam: viscous.pressure(lam, 0.05, s, stepper.grid)
+    P = lambda lam: viscous.state_pressure(lam, 0.05, s, stepper.grid)
     dP = lambda lam: (P(lam * (1 + 1e-7)) - P(lam * (1 - 1e-7))) / (2e-7 * lam)
     fold = brentq(dP, 1.2, 2.5, xtol=1e-13)
     g0 = lambda lam: float(impedance.bifurcation_function(history.instantaneous_states(lam, s, stepper), 0)[0])

@@ -25,8 +25,8 @@ def test_bad_branches_raise_one_line(branch, words):
 
 def test_branch_mapping_keys_are_checked():
     with pytest.raises(InputError, match="mu = ..., tau = ..."):
-        viscous.branches([{"mu": 1.0, "time": 2.0}])
-    assert viscous.branches([{"mu": 2, "tau": 3}]) == (viscous.Branch(2.0, 3.0),)
+        viscous.maxwell_branches([{"mu": 1.0, "time": 2.0}])
+    assert viscous.maxwell_branches([{"mu": 2, "tau": 3}]) == (viscous.MaxwellBranch(2.0, 3.0),)
 
 
 def test_unrelaxed_state_gives_the_summed_moduli():
@@ -34,7 +34,7 @@ def test_unrelaxed_state_gives_the_summed_moduli():
     grid = viscous.wall_grid(GEOMETRY, MATERIAL, MODEL, n=24)
     summed, scale = MODEL.summed(MATERIAL), MODEL.scale
     for lam in (0.8, 1.3, 2.1):
-        got = viscous.pressure(lam, 0.1, np.zeros(grid.shape), grid)
+        got = viscous.state_pressure(lam, 0.1, np.zeros(grid.shape), grid)
         want = scale * radial.pressure(lam, 0.1 / math.sqrt(scale), GEOMETRY, summed, 48)
         assert abs(got - want) < 1e-11 * max(1.0, abs(want))
 
@@ -45,7 +45,7 @@ def test_relaxed_state_gives_the_equilibrium_moduli_and_no_rate():
     lam_i = 1.7
     lam = viscous.node_values(lam_i, grid)
     s = np.broadcast_to(np.log(lam), grid.shape).copy()
-    got = viscous.pressure(lam_i, 0.2, s, grid)
+    got = viscous.state_pressure(lam_i, 0.2, s, grid)
     assert abs(got - radial.pressure(lam_i, 0.2, GEOMETRY, MATERIAL, 48)) < 1e-12
     assert np.max(np.abs(viscous.evolution_rate(lam, s, grid))) < 1e-14
     assert viscous.dissipation_rate(lam_i, s, grid) < 1e-25

@@ -120,6 +120,6 @@ def test_bad_trace_and_design_tables_are_refused(make, words):
 
 
 def test_a_range_outside_the_parameter_is_refused_before_any_work():
-    scene = paper.elastic_monolayer(0.5).replace(asks=("trace",), trace=TraceSettings(over="te=0.4:1.5"))
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=r"\[trace\] over: te = 1.5 is outside \[0.001, 1\]"):
+        scene = paper.elastic_monolayer(0.5).replace(asks=("trace",), trace=TraceSettings(over="te=0.4:1.5"))
         pipeline.run(scene, quiet=True)

@@ -70,7 +70,7 @@ def test_a_failed_job_is_left_to_the_caller_and_a_job_runs_after_its_needs(tmp_p
     jobs = [pool.Job("late", pid_after, (0.0, str(order)), needs=("slow",), cost=10.0),
             pool.Job("slow", pid_after, (1.0, str(order)), cost=1.0),
             pool.Job("bad", fail_on_three, 3, cost=5.0)]
-    done = {job.key: job for job in pool.run(jobs, 2, "jobs")}
+    done = {job.key: job for job in pool.run_jobs(jobs, 2, "jobs")}
     assert done["bad"].error == "reproduction.errors.InputError: three is refused" and done["bad"].result is None
     assert done["late"].error is None and done["slow"].error is None
     assert [int(line) for line in order.read_text().split()] == [done["slow"].result, done["late"].result]
@@ -117,7 +117,7 @@ def test_the_workers_die_with_their_parent(tmp_path, start):
 
 def test_nothing_to_do_prints_nothing(capsys):
     assert pool.parallel_map(square, [], 2, "demo") == []
-    assert pool.run([], 2, "demo", quiet=False) == []
+    assert pool.run_jobs([], 2, "demo", quiet=False) == []
     assert capsys.readouterr().err == ""
 
 

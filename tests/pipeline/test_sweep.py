@@ -20,7 +20,7 @@ import pytest
 from reproduction import pipeline
 from reproduction.errors import InputError
 from reproduction.pipeline import executors, sweep
-from reproduction.scene import Scene
+from reproduction.scene import Scene, formats
 from reproduction.scene import sweep as scene_sweep
 from reproduction.store import Store
 
@@ -133,6 +133,15 @@ def test_a_rerun_computes_no_point(local_run):
     assert again["rows"] == summary["rows"]
 
 
+def test_a_scene_file_is_read_like_its_data(local_run, tmp_path):
+    """`run_sweep` takes a scene file's path as `run` does: the same points, read back from the same store."""
+    out, summary = local_run
+    path = tmp_path / "sweep.toml"
+    path.write_text(formats.toml_text(scene_data(**SWEPT)))
+    again = sweep.run_sweep(path, None, store=out / "store", quiet=True)
+    assert again["from_store"] == 4 and again["rows"] == summary["rows"]
+
+
 def test_dask_local_cluster_gives_identical_rows(local_run, tmp_path):
     """`--scheduler local:2` and the local pool: the same store keys, the same numbers to the last digit."""
     out, summary = local_run
@@ -140,6 +149,29 @@ def test_dask_local_cluster_gives_identical_rows(local_run, tmp_path):
     assert dask["computed"] == 4
     assert json.dumps(dask["rows"]) == json.dumps(summary["rows"])
     assert store_names(tmp_path) == store_names(out)
+
+
+def worker_state(_) -> tuple[list, bool | None]:
+    """(this process's allocator setting, whether a Dask worker here runs its profiler; None outside Dask)."""
+    try:
+        from distributed import get_worker
+
+        profiling = "profile" in get_worker().periodic_callbacks
+    except ValueError:  # not in a Dask worker
+        profiling = None
+    return list(executors._TUNED), profiling
+
+
+def test_workers_run_points_with_the_allocator_set_and_no_profiler():
+    """The local pool's workers and Dask's set the allocator (`tune_allocator`) before a point, Dask's stop their
+    profiler; a sweep in this process leaves this process alone; `tune=False` leaves the workers as they start."""
+    for scheduler, workers, tune, want in ((None, 2, True, ([True], None)), (None, 1, True, ([], None)),
+                                           (None, 2, False, ([], None)), ("local:2", 2, True, ([True], False))):
+        out: dict = {}
+        with executors.executor(scheduler, workers, tune=tune) as ex:
+            ex.map(worker_state, [0, 1], lambda k, result, error: out.update({k: (result, error)}))
+        assert out == {0: (want, None), 1: (want, None)}, (scheduler, workers, tune)
+    assert executors._TUNED == []  # this process's allocator is as it started
 
 
 def free_port() -> int:

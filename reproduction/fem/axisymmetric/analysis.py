@@ -109,7 +109,7 @@ def stability_stretches(result) -> list[dict]:
             for a, b in zip(starts, ends)]
 
 
-def nearest(result, A: float) -> int:
+def nearest_point(result, A: float) -> int:
     """The index of the point whose |A| is nearest to A."""
     return int(np.nanargmin(np.abs(result.branch.column("A") - A)))
 
@@ -117,7 +117,7 @@ def nearest(result, A: float) -> int:
 def bulge_angle(run, A: float) -> dict:
     """Where the outer surface is furthest from the centre at the point of a run nearest |A| = A: the polar angle
     Theta (degrees from the north pole), with that point's A and P̄ (Fig. 10: the equatorial protrusion)."""
-    k = nearest(run.result, A)
+    k = nearest_point(run.result, A)
     theta, r = run.problem.surface_radius(run.result.branch.state(k))
     point = run.result.branch[k]
     return {"theta_deg": float(np.degrees(theta[int(np.argmax(r))])), "A": point.data["A"], "P": point.p}

@@ -51,6 +51,7 @@ from reproduction.fem.axisymmetric import normal_form
 from reproduction.fem.axisymmetric.controlled import ControlledProblem, holding
 from reproduction.fem.axisymmetric.problem import BalloonProblem, model_for, ramp
 from reproduction.fem.fields import write_states
+from reproduction.fem.steps import arclength_settings, direction_of
 from reproduction.log import get
 from reproduction.physics.radial import stretch_window
 from reproduction.scene import INFLATING_CONTROLS
@@ -84,7 +85,7 @@ def modes_event(problem, with_m0: bool = True) -> continuation.Event:
     return continuation.Event("mode", values, LOCATE_TOL, NEAR_MISS)
 
 
-def classify(found: continuation.Located, problem, direction: float, forms=None) -> dict:
+def event_record(found: continuation.Located, problem, direction: float, forms=None) -> dict:
     """A located event as plain data: a fold (m = 0) or a bifurcation (m >= 1, with its purity, its Koiter normal
     form `normal_form` and `kind`: transcritical, pitchfork-subcritical or pitchfork-supercritical;
     `reproduction.fem.axisymmetric.normal_form`), `direction` the sign of the load's change along the path there."""
@@ -152,7 +153,7 @@ def detect(scene, side: str, log=None, xdmf: str | None = None, comm=MPI.COMM_WO
         if event.label != "0" and forms is None:
             forms = normal_form.NormalForm(model)
         heading = float(np.sign(result.branch[event.index].data["tangent_p"]))
-        found = classify(event, problem, heading, forms)
+        found = event_record(event, problem, heading, forms)
         (folds if event.label == "0" else bifurcations).append(found)
         if event.label != "0":
             located.append(event)
@@ -221,7 +222,7 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
         problem = holding(problem, other, fixed, load, ld.reservoir, quiet)
     x0, p0 = problem.state(), problem.p
     lo, hi = stretch_window(scene)
-    direction = -1 if side == "compression" else 1
+    direction = direction_of(side)
     modes = modes_event(problem, with_m0=not ld.bordering)
 
     def bifurcation(event) -> bool:
@@ -234,8 +235,7 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
         found = [e for e in modes.found if bifurcation(e)]
         return len(found) >= f.max_bifurcations or any(imperfect(e) for e in found)
 
-    settings = continuation.Settings(ds=f.ds, ds_min=f.ds_min, ds_max=f.ds_max, direction=direction,
-                                     max_steps=f.max_steps)
+    settings = arclength_settings(f, direction)
     result = continuation.pseudo_arclength(problem, x0, p0, settings, stop=stop, events=[modes],
                                            label=f"detect {side}", watch="lambda_bar", quiet=quiet)
     return Path(problem, result, modes, (lo, hi))

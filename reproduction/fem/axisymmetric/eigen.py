@@ -93,15 +93,21 @@ def owned_fixed(model, bcs) -> np.ndarray:
     return fixed
 
 
+def free_massless_count(model, bcs, names: tuple[str, ...]) -> int:
+    """The dofs of the fields `names` ("phi": the potential; "p": the 3D model's pressures) without a Dirichlet
+    condition in `bcs`, over all ranks: the negative eigenvalues that these negative definite blocks, which carry
+    no mass, add to the inertia of the tangent (Haynsworth)."""
+    fixed = owned_fixed(model, bcs)
+    count = 0
+    for name in names:
+        dofs = model.field_dofs(name)
+        count += int(np.count_nonzero(~fixed[dofs[dofs < model.n_owned]]))
+    return model.comm.allreduce(count, op=MPI.SUM)
+
+
 def free_potential_count(model, bcs) -> int:
-    """The potential dofs without a Dirichlet condition, over all ranks: the negative eigenvalues that the
-    negative definite potential block adds to the inertia of the tangent (Haynsworth)."""
-    if not model.has_potential:
-        return 0
-    _, to_W = model.W.sub(1).collapse()
-    phi = np.asarray(to_W)
-    phi = phi[phi < model.n_owned]
-    return model.comm.allreduce(int(np.count_nonzero(~owned_fixed(model, bcs)[phi])), op=MPI.SUM)
+    """The potential dofs without a Dirichlet condition, over all ranks (`free_massless_count`)."""
+    return free_massless_count(model, bcs, ("phi",))
 
 
 @dataclass
@@ -159,11 +165,14 @@ def inverse_subspace(V: np.ndarray, mass, rayleigh, solve, deflate, dot, track: 
 class ShiftInvertSolver:
     """SLEPc shift-and-invert for the `nev` eigenvalues of K x = lambda M x nearest a small negative `shift`: K the
     model's tangent, M its displacement mass, both under `bcs`; MUMPS LDL^T factorises K - shift M and its inertia
-    counts the eigenvalues below the shift (`negative_pivots`).  The axisymmetric and the 3D solvers differ only in
-    what they deflate and how they read an eigenvector."""
+    counts the eigenvalues below the shift (`n_unstable`: the negative pivots less those of the free dofs of the
+    massless fields `massless`).  The axisymmetric and the 3D solvers differ only in what they deflate and how
+    they read an eigenvector."""
 
-    def __init__(self, model, bcs, nev: int, shift: float, tol: float, prefix: str, metis: bool = False):
+    def __init__(self, model, bcs, nev: int, shift: float, tol: float, prefix: str, metis: bool = False,
+                 massless: tuple[str, ...] = ("phi",)):
         self.model, self.nev, self.bcs = model, nev, bcs
+        self.n_massless = free_massless_count(model, bcs, massless)
         forms = model.forms
         self.K = dolfinx.fem.petsc.create_matrix(forms["tangent"])
         self.M = dolfinx.fem.petsc.assemble_matrix(forms["mass"], bcs=bcs, diagonal=0.0)
@@ -208,6 +217,11 @@ class ShiftInvertSolver:
         F = self.eps.getST().getKSP().getPC().getFactorMatrix()
         return int(F.getInertia()[0])
 
+    def n_unstable(self) -> int:
+        """The eigenvalues below the shift: the negative pivots of the last factorisation less the massless
+        fields' (Haynsworth)."""
+        return self.negative_pivots() - self.n_massless
+
 
 class EigenSolver(ShiftInvertSolver):
     """The axisymmetric model's eigenvalues nearest to 0, the translation deflated, each eigenvector's mode read."""
@@ -218,7 +232,6 @@ class EigenSolver(ShiftInvertSolver):
         self.deflate = deflate
         super().__init__(model, model.bcs_free_translation if deflate else model.bcs, nev, shift, tol,
                          "balloon_eigen_")
-        self.n_free_potential = free_potential_count(model, self.bcs)
         self.translation = model.translation_vector()
 
     def solve(self) -> Spectrum:
@@ -240,4 +253,4 @@ class EigenSolver(ShiftInvertSolver):
             m, share = dominant_mode(c)
             pairs.append(Eigenpair(float(lam), m, share, vec, c))
         pairs.sort(key=lambda p: p.value)
-        return Spectrum(pairs, self.negative_pivots() - self.n_free_potential, time.perf_counter() - start)
+        return Spectrum(pairs, self.n_unstable(), time.perf_counter() - start)

@@ -64,7 +64,7 @@ def impedance(msh, geometry, shape, state, amplitude: float) -> None:
     x[:, 1] += amplitude * (u_r * np.cos(theta) - u_t * np.sin(theta))
 
 
-def field(model, values: np.ndarray, amplitude: float) -> None:
+def perturb_mesh(model, values: np.ndarray, amplitude: float) -> None:
     """Move the mesh nodes by amplitude times the displacement part of `values` (owned W-values of the model,
     e.g. a SLEPc eigenvector), taken at the vertices."""
     import dolfinx.fem as fem

@@ -65,9 +65,85 @@ class ModelOptions:
 
 
 class LoadedModel:
-    """What the axisymmetric and the 3D model share: the loads P̄ and V̄ as dolfinx Constants `P`, `V`, the
-    assembled scalars of the forms `forms[name]` (the cavity volume and its reference value, the energy) over the
-    MPI communicator `comm`, and the state `w` in the mixed space `W` as plain data (its owned entries)."""
+    """What the axisymmetric and the 3D model share: the mesh with its cell and facet tags, the quadrature measures
+    `dx`, `ds`, the loads P̄ and V̄ as dolfinx Constants `P`, `V`, the unknowns (the state `w` in the space `W`, its
+    displacement part `U`), the compiled forms `forms[name]` of the energy Pi = W* - P̄ V_cav and their assembled
+    scalars (the cavity volume and its reference value, the energy) over the MPI communicator `comm`, the state as
+    plain data (its owned entries) and the potential's boundary condition.
+
+    A model's constructor calls `__init__` with its mesh, `_unknowns` with its elements, then `_compile` with its
+    energy and cavity volume."""
+
+    def __init__(self, geometry: Geometry, material: Material, options, comm, mesh) -> None:
+        """`options`: the model's options (kappa, mesh, electric); `mesh`: (mesh, cell tags, facet tags)."""
+        self.geometry, self.material, self.options, self.comm = geometry, material, options, comm
+        self.msh, self.cell_tags, self.facet_tags = mesh
+        self.has_potential = bool(options.electric and geometry.has_de_layer)
+        self.P = fem.Constant(self.msh, PETSc.ScalarType(0.0))
+        self.V = fem.Constant(self.msh, PETSc.ScalarType(0.0))
+        self.dx = ufl.Measure("dx", domain=self.msh, subdomain_data=self.cell_tags,
+                              metadata={"quadrature_degree": CELL_QUADRATURE})
+        self.ds = ufl.Measure("ds", domain=self.msh, subdomain_data=self.facet_tags,
+                              metadata={"quadrature_degree": FACET_QUADRATURE})
+
+    def _unknowns(self, elements: dict) -> dict:
+        """The space W of the fields' elements {name: element} (mixed if more than one; the first, "u", is the
+        displacement), its displacement part U and the state w; returns {name: the UFL part of w}."""
+        mixed = len(elements) > 1
+        parts = list(elements.values())
+        self.W = compat.function_space(self.msh, compat.mixed_element(parts) if mixed else parts[0])
+        self.U = self.W.sub(0) if mixed else self.W
+        self.w = fem.Function(self.W, name="state")
+        self._field_index = {name: k for k, name in enumerate(elements)}
+        return dict(zip(elements, ufl.split(self.w) if mixed else [self.w]))
+
+    def field_dofs(self, name: str) -> np.ndarray:
+        """Local W-dofs of the potential ("phi") or (3D) of the pressures of both layers ("p"); empty if absent."""
+        keys = [k for n, k in self._field_index.items() if n == name or (name == "p" and n in ("p1", "p2"))]
+        if not keys:
+            return np.zeros(0, dtype=np.int64)
+        return np.concatenate([np.asarray(self.W.sub(k).collapse()[1]) for k in keys])
+
+    def _compile(self, energy, cavity, weight=None, **more) -> None:
+        """The total energy Pi = energy - P̄ cavity and `forms`: its residual and symmetric tangent (UFL
+        derivatives), the energy, the cavity volume and its gradient, the displacement-only mass (times `weight`:
+        the metric of the eigenproblem K x = lambda M x) and the forms `more` (name: UFL form or list of them)."""
+        self.cavity_volume_form = cavity
+        self.total_energy = energy - self.P * cavity
+        v, dw = ufl.TestFunction(self.W), ufl.TrialFunction(self.W)
+        residual = ufl.derivative(self.total_energy, self.w, v)
+        tangent = ufl.derivative(residual, self.w, dw)
+        mixed = self.U is not self.W
+        du = ufl.split(dw)[0] if mixed else dw
+        dv = ufl.split(v)[0] if mixed else v
+        mass = ufl.dot(du, dv) if weight is None else ufl.dot(du, dv) * weight
+        self.forms = {
+            "residual": compat.form(residual),
+            "tangent": compat.form(tangent),
+            "energy": compat.form(self.total_energy),
+            "cavity": compat.form(cavity),
+            "cavity_gradient": compat.form(ufl.derivative(cavity, self.w, v)),
+            "mass": compat.form(mass * self.dx),
+        }
+        for name, form in more.items():
+            self.forms[name] = [compat.form(f) for f in form] if isinstance(form, list) else compat.form(form)
+
+    def _potential_bc(self, Q) -> fem.DirichletBC:
+        """phi_inh = 0 on both electrodes (the inner surface and the interface, or the outer surface without an
+        elastic layer) and in the elastic layer: only DE-interior values are free.  `Q`: the potential's subspace."""
+        ft, tdim = self.facet_tags, self.msh.topology.dim
+        electrode = INTERFACE if self.geometry.has_elastic_layer else OUTER
+        fixed = [fem.locate_dofs_topological(Q, tdim - 1, np.concatenate([ft.find(INNER), ft.find(electrode)]))]
+        if self.geometry.has_elastic_layer:
+            fixed.append(fem.locate_dofs_topological(Q, tdim, self.cell_tags.find(ELASTIC)))
+        return fem.dirichletbc(PETSc.ScalarType(0.0), np.unique(np.concatenate(fixed)), Q)
+
+    def displacement_space(self) -> tuple:
+        """(the displacement space collapsed, its local dofs' W-indices as an array)."""
+        if self.U is self.W:
+            return self.W, np.arange(self.n_local)
+        Uc, to_W = self.U.collapse()
+        return Uc, np.asarray(to_W)
 
     # --- loads ----------------------------------------------------------------------------------------
     def set_loads(self, P: float | None = None, V: float | None = None) -> None:
@@ -84,7 +160,12 @@ class LoadedModel:
 
     # --- scalars ----------------------------------------------------------------------------------------
     def scalar(self, name: str) -> float:
-        return self.comm.allreduce(fem.assemble_scalar(self.forms[name]), op=MPI.SUM)
+        """The assembled scalar of `forms[name]`, summed over the ranks."""
+        return self.scalar_form(self.forms[name])
+
+    def scalar_form(self, form) -> float:
+        """The assembled scalar of a compiled form, summed over the ranks."""
+        return self.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
 
     def cavity_volume(self) -> float:
         return self.scalar("cavity")
@@ -140,26 +221,13 @@ class BalloonModel(LoadedModel):
 
     def __init__(self, geometry: Geometry, material: Material, options: ModelOptions = ModelOptions(),
                  comm=MPI.COMM_WORLD):
-        self.geometry, self.material, self.options, self.comm = geometry, material, options, comm
-        self.msh, self.cell_tags, self.facet_tags = build_mesh(geometry, options.mesh, comm)
+        super().__init__(geometry, material, options, comm, build_mesh(geometry, options.mesh, comm))
         msh = self.msh
-        self.has_potential = bool(options.electric and geometry.has_de_layer)
 
         # --- spaces: P2 displacement [x P1 potential] ---------------------------------------------
-        Ue = compat.vector_element(msh, 2)
-        if self.has_potential:
-            self.W = compat.function_space(msh, compat.mixed_element([Ue, compat.scalar_element(msh, 1)]))
-            self.U = self.W.sub(0)
-        else:
-            self.W = compat.function_space(msh, Ue)
-            self.U = self.W
-        self.w = fem.Function(self.W, name="state")
-        self.P = fem.Constant(msh, PETSc.ScalarType(0.0))
-        self.V = fem.Constant(msh, PETSc.ScalarType(0.0))
-        if self.has_potential:
-            u, phi_inh = ufl.split(self.w)
-        else:
-            u, phi_inh = self.w, None
+        potential = {"phi": compat.scalar_element(msh, 1)} if self.has_potential else {}
+        fields = self._unknowns({"u": compat.vector_element(msh, 2), **potential})
+        u, phi_inh = fields["u"], fields.get("phi")
         self.phi_inh = phi_inh  # the unknown part of the potential (phi = V̄ (R - R_i) + phi_inh), or None
 
         # --- kinematics: F = diag(F_2D, x_1/X_1), the shared constitutive law of `constitutive` -------------
@@ -171,11 +239,7 @@ class BalloonModel(LoadedModel):
         self._F2, self._hoop, self._u = F2, hoop, u
         self._true_field = None
 
-        dx = ufl.Measure("dx", domain=msh, subdomain_data=self.cell_tags,
-                         metadata={"quadrature_degree": CELL_QUADRATURE})
-        ds = ufl.Measure("ds", domain=msh, subdomain_data=self.facet_tags,
-                         metadata={"quadrature_degree": FACET_QUADRATURE})
-        self.dx, self.ds = dx, ds
+        dx, ds = self.dx, self.ds
         weight = 2 * math.pi * rho
         g, mat, kappa = geometry, material, options.kappa
 
@@ -193,25 +257,7 @@ class BalloonModel(LoadedModel):
         N = ufl.FacetNormal(msh)
         cavity = constitutive.cavity_volume_density(F, constitutive.in_plane(X + u), constitutive.in_plane(N))
         cavity = cavity * weight * ds(INNER)
-        self.cavity_volume_form = cavity
-        self.total_energy = energy - self.P * cavity
-
-        v, dw = ufl.TestFunction(self.W), ufl.TrialFunction(self.W)
-        residual = ufl.derivative(self.total_energy, self.w, v)
-        tangent = ufl.derivative(residual, self.w, dw)
-        du = ufl.split(dw)[0] if self.has_potential else dw
-        dv = ufl.split(v)[0] if self.has_potential else v
-        self.forms = {
-            "residual": compat.form(residual),
-            "tangent": compat.form(tangent),
-            "energy": compat.form(self.total_energy),
-            "cavity": compat.form(cavity),
-            "cavity_gradient": compat.form(ufl.derivative(cavity, self.w, v)),
-            # displacement-only mass: the metric of the eigenproblem K x = lambda M x
-            "mass": compat.form(ufl.dot(du, dv) * weight * dx),
-            "rho_u2": compat.form(rho * u[1] * dx),
-            "rho": compat.form(rho * dx),
-        }
+        self._compile(energy, cavity, weight, rho_u2=rho * u[1] * dx, rho=rho * dx)
         self._stretch_expressions = None  # compiled on first use (post-processing only)
         self._build_bcs()
         self._u2_dofs = np.asarray(self.U.sub(1).collapse()[1])
@@ -245,27 +291,15 @@ class BalloonModel(LoadedModel):
         # translation instead, see eigen.py)
         self.bcs_free_translation = [fem.dirichletbc(zero, axis_dofs, self.U.sub(0))]
         if self.has_potential:
-            # phi_inh vanishes on both electrodes and in the elastic layer: only DE-interior values are free.
-            electrode = INTERFACE if self.geometry.has_elastic_layer else OUTER
-            facets = np.concatenate([ft.find(INNER), ft.find(electrode)])
-            Q = self.W.sub(1)
-            fixed = [fem.locate_dofs_topological(Q, fdim, facets)]
-            if self.geometry.has_elastic_layer:
-                fixed.append(fem.locate_dofs_topological(Q, 2, self.cell_tags.find(ELASTIC)))
-            self.bcs_free_translation.append(fem.dirichletbc(zero, np.unique(np.concatenate(fixed)), Q))
+            self.bcs_free_translation.append(self._potential_bc(self.W.sub(1)))
         self.bcs = self.bcs_free_translation + [pin]
 
     def _surface_dofs(self, tag):
         """Owned dofs (in W) of u_1, u_2 at the nodes of a tagged surface, and their reference coordinates."""
-        if self.has_potential:
-            Uc, to_W = self.U.collapse()
-        else:
-            imap = self.W.dofmap.index_map
-            Uc, to_W = self.W, np.arange(2 * (imap.size_local + imap.num_ghosts))
+        Uc, to_W = self.displacement_space()
         dofs = fem.locate_dofs_topological(Uc, 1, self.facet_tags.find(tag))  # blocked (node) indices
         coords = Uc.tabulate_dof_coordinates()[dofs, :2]
         bs = Uc.dofmap.index_map_bs
-        to_W = np.asarray(to_W)
         d1, d2 = to_W[bs * dofs], to_W[bs * dofs + 1]
         owned = d1 < self.n_owned  # each node once over the ranks
         return coords[owned], d1[owned], d2[owned]

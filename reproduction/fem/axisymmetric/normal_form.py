@@ -16,8 +16,8 @@ Its equilibria dΠ_red/da = 0 are the bifurcated branch: p - p_c = -a3/(2 c2) a 
 vanishes, -b4/(6 c2) a^2 (a pitchfork).  The energy is a UFL form: its third and fourth derivatives along phi are
 assembled scalars, g an assembled vector, the two solves use the Newton factorisation of K at the critical state,
 and dD2Π/dp is a central difference, exact because Π is linear in P̄ and quadratic in V̄.  For an odd mode the
-mirror symmetry of the mesh makes a3 vanish to rounding; `kind` calls the point transcritical only where the cubic
-term outweighs the quartic one at amplitudes above `AMPLITUDE_RESOLUTION`, and a pitchfork subcritical when its
+mirror symmetry of the mesh makes a3 vanish to rounding; `bifurcation_kind` calls the point transcritical only where the
+cubic term outweighs the quartic one at amplitudes above `AMPLITUDE_RESOLUTION`, and a pitchfork subcritical when its
 branch bends back to the loads the path has passed.  Along a path that steps a charge, a gas amount or a volume
 (`controlled.ControlledProblem`) the same coefficients come from the bordered system of the control
 (`koiter`; docs/incremental.md §10), and p is the control's parameter.
@@ -37,7 +37,7 @@ from reproduction.fem.newton import NewtonSolver
 #: Below this amplitude (in R_o; phi has max |u_R| = 1) a cubic term is not resolved: a bifurcation whose cubic
 #: term matters only below it is a pitchfork (a tenth of the paper's imperfection delta A = 1e-5).
 AMPLITUDE_RESOLUTION = 1e-6
-KINDS = ("transcritical", "pitchfork-subcritical", "pitchfork-supercritical")
+BIFURCATION_KINDS = ("transcritical", "pitchfork-subcritical", "pitchfork-supercritical")
 
 
 class NormalForm:
@@ -84,7 +84,7 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float,
     Returns plain data: a3, b4, c2 (c2 / phi^T M phi is the eigenvalue's dmu/dp), the checks phi^T K phi /
     phi^T M phi (the eigenvalue, ~0) and |K v_2 + b s_2 + g/2| / |g| (~0), the predicted branch slope dp/da
     (transcritical) or curvature d2p/da2 (pitchfork) per unit of phi's amplitude a and per unit of the paper's A
-    (A = a (max phi_R - min phi_R) on the outer surface for small a), and `kind`."""
+    (A = a (max phi_R - min phi_R) on the outer surface for small a), and `bifurcation_kind`."""
     controlled = hasattr(problem, "control")
     base = problem.base if controlled else problem
     w, s = problem.split(x) if controlled else (x, p)
@@ -161,7 +161,7 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float,
     spread = float(np.max(uR) - np.min(uR))
     out = {"a3": a3, "b4": b4, "c2": c2, "eigenvalue": d2 / phi_M_phi, "phi_M_phi": phi_M_phi,
            "second_order_residual": float(np.sqrt(dot(r, r) / dot(g_free, g_free))),
-           "amplitude_per_a": spread, "kind": kind(a3, b4, c2, direction)}
+           "amplitude_per_a": spread, "kind": bifurcation_kind(a3, b4, c2, direction)}
     if out["kind"] == "transcritical":
         out["slope_dp_da"] = -a3 / (2.0 * c2)
         out["slope_dp_dA"] = out["slope_dp_da"] / spread
@@ -171,7 +171,7 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float,
     return out
 
 
-def kind(a3: float, b4: float, c2: float, direction: float) -> str:
+def bifurcation_kind(a3: float, b4: float, c2: float, direction: float) -> str:
     """transcritical where the cubic term outweighs the quartic one above AMPLITUDE_RESOLUTION (the two balance at
     a = 3 |a3/b4|), else a pitchfork: subcritical if its branch p - p_c = -b4 a^2/(6 c2) lies on the side of the
     loads the path has already passed (against `direction`, the sign of dp along the path)."""

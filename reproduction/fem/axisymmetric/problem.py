@@ -76,28 +76,35 @@ class BalloonProblem:
 
     def __init__(self, model, parameter: str = "P", newton=None, track: int = 2, nev: int | None = None,
                  sign: float | None = None, holds=(), reservoir: float = 0.0):
-        if parameter not in ("P", "V"):
-            raise InputError(f"continuation parameter {parameter!r}: expected 'P' or 'V'")
-        self.model, self.parameter, self.sign = model, parameter, sign
-        self.holds, self.reservoir = tuple(holds), float(reservoir)
-        self.newton = newton or NewtonSolver(model)
-        self.track, self.nev = track, nev or max(4, 2 * track)
+        self._set_up(model, parameter, newton or NewtonSolver(model), track, nev or max(4, 2 * track),
+                     2 * math.pi * model.scalar("rho"))
+        self.sign, self.holds, self.reservoir = sign, tuple(holds), float(reservoir)
         self.inertia = bool(track or nev)
-        self._eigen = None
-        self.M = dolfinx.fem.petsc.assemble_matrix(model.forms["mass"])
-        self.M.assemble()
-        self.volume = 2 * math.pi * model.scalar("rho")
-        self._a, self._b, self._c = self.M.createVecRight(), self.M.createVecLeft(), self.M.createVecRight()
         self._translation = model.translation_vector().getArray()[: model.n_owned].copy()
-        self._rhs, self._sol = self.newton.b.duplicate(), self.newton.b.duplicate()
-        self.counts = {"residual": 0, "factorisations": 0, "solves": 0, "eigen": 0, "ritz": 0}
-        # assembly, factorisation and solves; SLEPc eigen-solves; subspace iterations
-        self.seconds = {"newton": 0.0, "eigen": 0.0, "ritz": 0.0}
-        self._last_spectrum = None  # (x, loads, Spectrum): a second request at the same state is not solved again
+        self.counts["ritz"], self.seconds["ritz"] = 0, 0.0  # subspace iterations
         self._factored = None  # (x, loads, assembly count) of the tangent in the Newton KSP
         self._solved = None  # the assembly count of the tangent the Newton KSP holds factorised
         self._ritz = None  # (x, loads, eigenvalues, n_unstable, eigenvectors) of the last stability answer
         self._free_potential = None
+
+    def _set_up(self, model, parameter: str, newton, track: int, nev: int, volume: float) -> None:
+        """What the axisymmetric and the 3D problem hold alike: the model, the load `parameter`, the Newton solver,
+        how many eigenvalues are tracked and computed (the eigen-solver made on first use), the displacement mass M
+        and the wall's volume of the inner product, work vectors and the counters of the work done."""
+        if parameter not in ("P", "V"):
+            raise InputError(f"continuation parameter {parameter!r}: expected 'P' or 'V'")
+        self.model, self.parameter, self.newton = model, parameter, newton
+        self.track, self.nev = track, nev
+        self._eigen = None
+        self.M = dolfinx.fem.petsc.assemble_matrix(model.forms["mass"])
+        self.M.assemble()
+        self.volume = volume
+        self._a, self._b, self._c = self.M.createVecRight(), self.M.createVecLeft(), self.M.createVecRight()
+        self._rhs, self._sol = self.newton.b.duplicate(), self.newton.b.duplicate()
+        # assembly, factorisation and solves; SLEPc eigen-solves
+        self.counts = {"residual": 0, "factorisations": 0, "solves": 0, "eigen": 0}
+        self.seconds = {"newton": 0.0, "eigen": 0.0}
+        self._last_spectrum = None  # (x, loads, Spectrum): a second request at the same state is not solved again
 
     @property
     def eigen(self):

@@ -7,7 +7,7 @@ is sampled at points chosen by the mean inner stretch lambda_bar (monotone along
 through a fold of the load).  Each point costs a 3D eigen-solve, so the steps are not the axisymmetric
 detection's small uniform ones: each degree's lowest eigenvalue, extrapolated linearly in lambda_bar from the last
 two points, predicts where it reaches zero, and the step lands short of the nearest such zero, outside its zone
-(`_next_stretch`; at most GROWTH times the last step, the first `fem.ds`, and after a corrector failed at most
+(`_next_stretch`; at most MAX_STEP_RATIO times the last step, the first `fem.ds`, and after a corrector failed at most
 REFUSED_SHARE of the failed step); once the zero is near, the step jumps
 over the zone to land just past it.  A point is predicted from the last one by the radially symmetric
 increment (the nodes moved by the radial solution's change of hoop stretch, the load by its change of P̄:
@@ -54,6 +54,7 @@ from reproduction.errors import ConvergenceError, InputError
 from reproduction.fem.axisymmetric.problem import ramp
 from reproduction.fem.fields import write_states
 from reproduction.fem.shell.problem import ShellProblem, model_for
+from reproduction.fem.steps import arclength_settings, direction_of
 from reproduction.log import get
 from reproduction.physics import harmonics, radial
 from reproduction.physics.radial import stretch_window
@@ -67,7 +68,7 @@ ZONE = 0.005
 #: it nears); once within a window it jumps to twice the zone past it, so that one step brackets the crossing
 LAND_SHORT = 0.8
 #: a step is at most this many times the previous one
-GROWTH = 3.0
+MAX_STEP_RATIO = 3.0
 #: after a corrector failed, steps stay below this share of the failed step (each failure costs a dozen
 #: factorisations: on a bilayer the 3x growth went back to a too long step after every success)
 REFUSED_SHARE = 0.5
@@ -334,8 +335,8 @@ def run_detection(scene, side: str, log=None, comm=MPI.COMM_WORLD, xdmf: str | N
     if load == "V":  # R is even in V̄: the path starts from a small voltage, where dR/dV̄ != 0
         ramp(problem, "V", 0.05)
     lo, hi = stretch_window(scene)
-    direction = -1 if side == "compression" else 1
-    s = continuation.Settings(direction=direction, ds=f.ds, ds_min=f.ds_min, ds_max=max(f.ds, f.ds_max))
+    direction = direction_of(side)
+    s = arclength_settings(f, direction)
     branch = _Branch(problem, s, detail, scene)
     x0, p0 = problem.state(), problem.p
     tangent = continuation.tangent_at(problem, x0, p0, (np.zeros_like(x0), float(direction)), s)
@@ -406,9 +407,9 @@ def _next_stretch(samples: list, step: float) -> float:
     """The next step in lambda_bar: each degree's lowest eigenvalue, linear in lambda_bar through the last two
     samples, predicts where it reaches zero; the step lands LAND_SHORT of the way to the nearest such zero, or
     at most at its zone's near edge, while the zero is more than a window away, and twice the zone past it once
-    it is nearer; at most GROWTH times the last step."""
+    it is nearer; at most MAX_STEP_RATIO times the last step."""
     if len(samples) < 2:
-        return GROWTH * step
+        return MAX_STEP_RATIO * step
     a, b = samples[-2], samples[-1]
     la, lb = a.data["lambda_bar"], b.data["lambda_bar"]
     distances = []
@@ -418,9 +419,9 @@ def _next_stretch(samples: list, step: float) -> float:
         if eb < ea and eb > 0:
             distances.append(eb * abs(lb - la) / (ea - eb))
     if not distances:
-        return GROWTH * step
+        return MAX_STEP_RATIO * step
     d = min(distances)
     per_load = abs(lb - la) / max(abs(b.p - a.p), 1e-300)  # |d lambda_bar / dp|
     zone, window = (f * abs(b.p) * per_load for f in (ZONE, WINDOW))
     ahead = min(LAND_SHORT * d, d - zone) if d > window else d + 2 * zone
-    return min(ahead, GROWTH * step)
+    return min(ahead, MAX_STEP_RATIO * step)

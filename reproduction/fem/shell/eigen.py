@@ -29,7 +29,7 @@ from petsc4py import PETSc
 
 from reproduction.errors import InputError
 from reproduction.fem import compat
-from reproduction.fem.axisymmetric.eigen import ShiftInvertSolver, owned_fixed
+from reproduction.fem.axisymmetric.eigen import ShiftInvertSolver
 from reproduction.fem.axisymmetric.mesh import OUTER
 from reproduction.physics import harmonics
 
@@ -106,20 +106,8 @@ class ShellEigenSolver(ShiftInvertSolver):
         if solver != "direct":
             raise InputError(f"3D eigenvalues with the {solver!r} linear solver: shift-and-invert factorises "
                              "K - sigma M, so the detection needs fem.solver = 'direct'")
-        super().__init__(model, model.bcs_free_rigid, nev, shift, tol, prefix, metis=True)
-        self.n_negative_blocks = self._count_negative_blocks()
+        super().__init__(model, model.bcs_free_rigid, nev, shift, tol, prefix, metis=True, massless=("phi", "p"))
         self.harmonics = OuterSurfaceHarmonics(model)
-
-    def _count_negative_blocks(self) -> int:
-        """Free potential dofs plus pressure dofs (owned, over the ranks): the negative pivots of the blocks that
-        carry no mass."""
-        model = self.model
-        fixed = owned_fixed(model, self.bcs)
-        count = 0
-        for name in ("phi", "p"):
-            dofs = model.field_dofs(name)
-            count += int(np.count_nonzero(~fixed[dofs[dofs < model.n_owned]]))
-        return model.comm.allreduce(count, op=MPI.SUM)
 
     def solve(self) -> ShellSpectrum:
         """Eigenpairs of the tangent at the model's current state (an equilibrium), by increasing value."""
@@ -137,7 +125,7 @@ class ShellEigenSolver(ShiftInvertSolver):
             radial = self.harmonics.radial_share(local)
             pairs.append(ShellPair(float(lam), degree if radial >= 0.5 else TANGENTIAL, share, radial, vec, c))
         pairs.sort(key=lambda p: p.value)
-        return ShellSpectrum(pairs, self.negative_pivots() - self.n_negative_blocks, time.perf_counter() - start)
+        return ShellSpectrum(pairs, self.n_unstable(), time.perf_counter() - start)
 
     def _local(self, vec: PETSc.Vec) -> np.ndarray:
         """Owned and ghost values of a W-vector (the ghosts read from their owners)."""

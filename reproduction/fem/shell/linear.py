@@ -23,8 +23,8 @@ from petsc4py import PETSc
 
 from reproduction.errors import ConvergenceError, InputError
 from reproduction.fem.newton import mumps_ldlt
+from reproduction.scene import LINEAR_SOLVERS
 
-SOLVERS = ("direct", "iterative")
 REFRESH_ITERATIONS = 8  # GMRES iterations with stale factors beyond which the next tangent is refactorised
 LINEAR_RTOL = 1e-10  # of the Krylov solves inside Newton (quadratic convergence needs an accurate step)
 #: the iterative solver's: Newton's residuals fall to 1e-9 from about 1e-3, so a step to 1e-8 of it keeps the
@@ -37,11 +37,11 @@ ITERATIVE_MAX_IT = 1000
 
 
 def check(kind: str) -> None:
-    if kind not in SOLVERS:
-        raise InputError(f"linear solver {kind!r}: expected one of {', '.join(SOLVERS)}")
+    if kind not in LINEAR_SOLVERS:
+        raise InputError(f"linear solver {kind!r}: expected one of {', '.join(LINEAR_SOLVERS)}")
 
 
-def configure(ksp, kind: str, model, prefix: str) -> None:
+def configure_solver(ksp, kind: str, model, prefix: str) -> None:
     """Set `ksp` (operators already set) to the solver `kind` for the model's tangent."""
     check(kind)
     ksp.setOptionsPrefix(prefix)

@@ -50,8 +50,8 @@ from petsc4py import PETSc
 
 from reproduction.errors import InputError
 from reproduction.fem import compat, constitutive
-from reproduction.fem.axisymmetric.mesh import DE, ELASTIC, INNER, INTERFACE, OUTER
-from reproduction.fem.axisymmetric.model import CELL_QUADRATURE, FACET_QUADRATURE, LoadedModel
+from reproduction.fem.axisymmetric.mesh import DE, ELASTIC, INNER, OUTER
+from reproduction.fem.axisymmetric.model import LoadedModel
 from reproduction.fem.shell.mesh import build_mesh3d, density3d
 from reproduction.scene import Geometry, Material
 
@@ -92,10 +92,8 @@ class ShellModel(LoadedModel):
 
     def __init__(self, geometry: Geometry, material: Material, options: Model3DOptions = Model3DOptions(),
                  comm=MPI.COMM_WORLD):
-        self.geometry, self.material, self.options, self.comm = geometry, material, options, comm
-        self.msh, self.cell_tags, self.facet_tags = build_mesh3d(geometry, options.mesh, comm)
+        super().__init__(geometry, material, options, comm, build_mesh3d(geometry, options.mesh, comm))
         msh = self.msh
-        self.has_potential = bool(options.electric and geometry.has_de_layer)
         self.has_pressure = bool(options.pressure)
 
         # --- spaces: P2 displacement [x P1 potential] [x P1 pressure per layer] ---------------------------
@@ -103,14 +101,7 @@ class ShellModel(LoadedModel):
         pressures = [f"p{tag}" for tag in present] if self.has_pressure else []  # "p1": DE, "p2": elastic
         names = ["u"] + (["phi"] if self.has_potential else []) + pressures
         elements = [compat.vector_element(msh, 2)] + [compat.scalar_element(msh, 1)] * (len(names) - 1)
-        mixed = len(elements) > 1
-        self.W = compat.function_space(msh, compat.mixed_element(elements) if mixed else elements[0])
-        self.U = self.W.sub(0) if mixed else self.W
-        self.w = fem.Function(self.W, name="state")
-        self.P = fem.Constant(msh, PETSc.ScalarType(0.0))
-        self.V = fem.Constant(msh, PETSc.ScalarType(0.0))
-        self._field_index = {name: k for k, name in enumerate(names)}
-        fields = dict(zip(names, ufl.split(self.w) if mixed else [self.w]))
+        fields = self._unknowns(dict(zip(names, elements)))
         u, phi_inh = fields["u"], fields.get("phi")
         self.phi_inh = phi_inh  # the unknown part of the potential (phi = V̄ (R - R_i) + phi_inh), or None
         pressure = {tag: fields.get(f"p{tag}") for tag in (DE, ELASTIC)}
@@ -119,11 +110,7 @@ class ShellModel(LoadedModel):
         X = ufl.SpatialCoordinate(msh)
         F = ufl.Identity(3) + ufl.grad(u)
         self._F, self._u = F, u
-        dx = ufl.Measure("dx", domain=msh, subdomain_data=self.cell_tags,
-                         metadata={"quadrature_degree": CELL_QUADRATURE})
-        ds = ufl.Measure("ds", domain=msh, subdomain_data=self.facet_tags,
-                         metadata={"quadrature_degree": FACET_QUADRATURE})
-        self.dx, self.ds = dx, ds
+        dx, ds = self.dx, self.ds
         g, mat, kappa, kp = geometry, material, options.kappa, options.kappa_pointwise
         energy = 0
         if g.has_de_layer:
@@ -134,25 +121,7 @@ class ShellModel(LoadedModel):
                                                 kappa_pointwise=kp) * dx(ELASTIC)
         N = ufl.FacetNormal(msh)
         cavity = constitutive.cavity_volume_density(F, X + u, N) * ds(INNER)
-        self.cavity_volume_form = cavity
-        self.total_energy = energy - self.P * cavity
-
-        v, dw = ufl.TestFunction(self.W), ufl.TrialFunction(self.W)
-        residual = ufl.derivative(self.total_energy, self.w, v)
-        tangent = ufl.derivative(residual, self.w, dw)
-        du = ufl.split(dw)[0] if mixed else dw
-        dv = ufl.split(v)[0] if mixed else v
-        self.forms = {
-            "residual": compat.form(residual),
-            "tangent": compat.form(tangent),
-            "energy": compat.form(self.total_energy),
-            "cavity": compat.form(cavity),
-            "cavity_gradient": compat.form(ufl.derivative(cavity, self.w, v)),
-            # displacement-only mass: the metric of the eigenproblem K x = lambda M x
-            "mass": compat.form(ufl.dot(du, dv) * dx),
-            "u": [compat.form(u[k] * dx) for k in range(3)],
-            "volume": compat.form(1.0 * dx),
-        }
+        self._compile(energy, cavity, u=[u[k] * dx for k in range(3)], volume=1.0 * dx)
         self._u_nodes()
         self._build_bcs()
         self.wall_volume = self.scalar("volume")
@@ -168,14 +137,11 @@ class ShellModel(LoadedModel):
     # --- the displacement nodes -----------------------------------------------------------------------
     def _u_nodes(self) -> None:
         """Reference coordinates (local nodes, owned first) and their three W-dofs; the outer and inner nodes."""
-        if self.U is self.W:
-            Uc, to_W = self.W, np.arange(self.n_local)
-        else:
-            Uc, to_W = self.U.collapse()
+        Uc, to_W = self.displacement_space()
         imap = Uc.dofmap.index_map
         self._Uc = Uc
         self.node_X = Uc.tabulate_dof_coordinates()[: imap.size_local + imap.num_ghosts]
-        self.node_dofs = np.asarray(to_W).reshape(-1, 3)
+        self.node_dofs = to_W.reshape(-1, 3)
         self.n_owned_nodes = imap.size_local
         self.surface_nodes = {tag: np.asarray(fem.locate_dofs_topological(Uc, 2, self.facet_tags.find(tag)))
                               for tag in (INNER, OUTER)}
@@ -218,16 +184,10 @@ class ShellModel(LoadedModel):
 
     def _build_bcs(self) -> None:
         zero = PETSc.ScalarType(0.0)
-        ft, ct = self.facet_tags, self.cell_tags
+        ct = self.cell_tags
         self.bcs_free_rigid = []
         if self.has_potential:
-            # phi_inh vanishes on both electrodes and in the elastic layer: only DE-interior values are free.
-            electrode = INTERFACE if self.geometry.has_elastic_layer else OUTER
-            Q = self.W.sub(self._field_index["phi"])
-            fixed = [fem.locate_dofs_topological(Q, 2, np.concatenate([ft.find(INNER), ft.find(electrode)]))]
-            if self.geometry.has_elastic_layer:
-                fixed.append(fem.locate_dofs_topological(Q, 3, ct.find(ELASTIC)))
-            self.bcs_free_rigid.append(fem.dirichletbc(zero, np.unique(np.concatenate(fixed)), Q))
+            self.bcs_free_rigid.append(self._potential_bc(self.W.sub(self._field_index["phi"])))
         if self.has_pressure and self.geometry.has_de_layer and self.geometry.has_elastic_layer:
             # each layer's pressure lives on its closed layer: zero at the nodes the layer does not touch
             for tag in (DE, ELASTIC):
@@ -255,13 +215,6 @@ class ShellModel(LoadedModel):
     def inner_stretches(self) -> tuple[float, float]:
         return self.surface_stretches(INNER)
 
-    def field_dofs(self, name: str) -> np.ndarray:
-        """Local W-dofs of the potential ("phi") or of the pressures of both layers ("p"); empty if absent."""
-        keys = [k for n, k in self._field_index.items() if n == name or (name == "p" and n in ("p1", "p2"))]
-        if not keys:
-            return np.zeros(0, dtype=np.int64)
-        return np.concatenate([np.asarray(self.W.sub(k).collapse()[1]) for k in keys])
-
     # --- rigid motions ---------------------------------------------------------------------------------
     def remove_translation(self) -> None:
         """Shift u by the constant that makes its mean over the wall zero (int u dX = 0: the paper's last
@@ -272,9 +225,6 @@ class ShellModel(LoadedModel):
     def mean_translation(self) -> np.ndarray:
         """The mean of u over the wall (the translation part of the state)."""
         return np.array([self.scalar_form(f) for f in self.forms["u"]]) / self.wall_volume
-
-    def scalar_form(self, form) -> float:
-        return self.comm.allreduce(fem.assemble_scalar(form), op=MPI.SUM)
 
     def rigid_vectors(self) -> list[PETSc.Vec]:
         """The translations e_k and the rotations e_k x x (x = X + u, the current state) as W-vectors: the six

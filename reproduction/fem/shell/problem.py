@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import time
 
-import dolfinx.fem.petsc
 import numpy as np
 from mpi4py import MPI
 
@@ -44,21 +43,13 @@ class ShellProblem(BalloonProblem):
     """F(x, p) = R(w; P̄, V̄) of a `ShellModel`, p the load named `parameter`; `solver`: "direct" | "iterative"."""
 
     def __init__(self, model, parameter: str = "P", solver: str = "direct", track: int = 0, nev: int = 30):
-        self.model, self.parameter, self.solver = model, parameter, solver
         linear3d.check(solver)
-        self.newton = NewtonSolver(model, linear_solver=lambda ksp: linear3d.configure(ksp, solver, model,
-                                                                                      "shell_newton_"))
+        configure = lambda ksp: linear3d.configure_solver(ksp, solver, model, "shell_newton_")  # noqa: E731
+        newton = NewtonSolver(model, linear_solver=configure)
+        self._set_up(model, parameter, newton, track, nev, model.wall_volume)
+        self.solver = solver
         self.linear = linear3d.ReusedFactorisation(self.newton.ksp, solver)
-        self.track, self.nev = track, nev
-        self._eigen = self._harmonics = None
-        self.M = dolfinx.fem.petsc.assemble_matrix(model.forms["mass"])
-        self.M.assemble()
-        self.volume = model.wall_volume
-        self._a, self._b, self._c = self.M.createVecRight(), self.M.createVecLeft(), self.M.createVecRight()
-        self._rhs, self._sol = self.newton.b.duplicate(), self.newton.b.duplicate()
-        self.counts = {"residual": 0, "factorisations": 0, "solves": 0, "eigen": 0}
-        self.seconds = {"newton": 0.0, "eigen": 0.0}
-        self._last_spectrum = None
+        self._harmonics = None
 
     @property
     def eigen(self):

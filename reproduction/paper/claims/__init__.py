@@ -6,8 +6,10 @@ figures` stored is read back, not computed again).  Its status is "reproduced" w
 the tolerance, else "differs".  A claim expected to differ states what the project finds instead (`finding`, with
 its own tolerance) and its computation checks that finding too, so that it fails when the documented value is lost
 or moves; the numbers of its reason come from the computation.  A claim that needs a computation no figure makes
-says why in `computes` (the archive reports it).  One way to register a claim: the `claim` decorator.  The same
-registry feeds tests/paper/test_claims.py, the archive's REPRODUCTION.md and, at the authors' mesh, make bench.
+says why in `computes` and names those scenes (`scenes`): `make figures` computes them with the figures
+(`compute`, the module figures/claims.py), so that the archive only reads (it reports any claim that still
+computed something).  One way to register a claim: the `claim` decorator.  The same registry feeds
+tests/paper/test_claims.py, the archive's REPRODUCTION.md and, at the authors' mesh, make bench.
 
 The claims live by the paper's sections, registered in the paper's order:
 
@@ -22,7 +24,12 @@ The claims live by the paper's sections, registered in the paper's order:
 
 from __future__ import annotations
 
+import json
+
+from reproduction import pipeline
 from reproduction.paper.claims.common import CLAIMS, Claim, Context, Outcome, claim, claims_table, traced
+from reproduction.scene import Scene
+from reproduction.store import Store
 
 # The sections register their claims when imported: this order (the paper's) is the claims' order, which the
 # archive and the tests keep.
@@ -34,7 +41,8 @@ from reproduction.paper.claims import postbuckling  # noqa: F401
 from reproduction.paper.claims import viscoelastic  # noqa: F401
 # isort: on
 
-__all__ = ["CLAIMS", "Claim", "Context", "Outcome", "claim", "claims_table", "evaluate", "traced"]
+__all__ = ["CLAIMS", "Claim", "Context", "Outcome", "claim", "claims_table", "compute", "evaluate", "extra_scenes",
+           "traced"]
 
 
 def evaluate(include_slow: bool = True, context: Context | None = None, progress=None) -> list[dict]:
@@ -48,3 +56,24 @@ def evaluate(include_slow: bool = True, context: Context | None = None, progress
             if progress is not None:
                 progress(c.key)
     return rows
+
+
+def extra_scenes(mesh: str = "coarse", include_slow: bool = True) -> list[Scene]:
+    """The scenes the claims read that no figure lists (each claim's `scenes(mesh)`), once each (their names aside),
+    in the claims' order; those of slow claims unless `include_slow` is false."""
+    found = {}
+    for c in CLAIMS:
+        if c.scenes is not None and (include_slow or not c.slow):
+            for scene in c.scenes(mesh):
+                found.setdefault(json.dumps(scene.replace(name="").to_dict(), sort_keys=True), scene)
+    return list(found.values())
+
+
+def compute(store: Store, mesh: str = "coarse", workers: int | None = None, include_slow: bool = True,
+            progress=None, quiet: bool = True) -> list[dict]:
+    """Every claim's computation kept in `store`, for the archive to read: the claims' own scenes (`scenes`) first,
+    their stability searches batched over `workers` processes (both cores by default), then each claim evaluated
+    (what it computes beyond scenes, such as a grid of limit points, is kept by its `Context.memo`).  Returns the
+    rows of `evaluate`; `quiet`: no progress line for the scenes."""
+    pipeline.run_many(extra_scenes(mesh, include_slow), store, workers, label="claims", quiet=quiet)
+    return evaluate(include_slow, Context(store, mesh), progress)

@@ -55,6 +55,7 @@ class Claim:
     slow: bool = False
     computes: str = ""            # why the claim computes what no figure stores ("" : it reads the figures' results)
     finite_elements: bool = False  # computed on the context's mesh (coarse in tests, the paper's in make bench)
+    scenes: Callable[[str], list[Scene]] | None = None  # mesh -> the scenes it reads that no figure lists
 
     def evaluate(self, context: Context | None = None) -> dict:
         context = context or Context()
@@ -74,16 +75,20 @@ CLAIMS: list[Claim] = []
 
 
 def claim(key, figure, statement, paper_value, tolerance, expected="reproduced", finding="", slow=False, computes="",
-          finite_elements=False):
-    """Register `compute(context) -> Outcome` as a claim (the one way to add one)."""
+          finite_elements=False, scenes=None):
+    """Register `compute(context) -> Outcome` as a claim (the one way to add one).  A claim that `computes` what no
+    figure stores names the scenes it reads (`scenes(mesh) -> [Scene]`), so that `make figures` computes them with
+    the figures, their stability searches batched over both cores, and the archive reads them back."""
     if expected not in ("reproduced", "differs"):
         raise ValueError(f"claim {key}: expected must be 'reproduced' or 'differs'")
     if (expected == "differs") != bool(finding):
         raise ValueError(f"claim {key}: a claim expected to differ states its finding, and only such a claim")
+    if scenes is not None and not computes:
+        raise ValueError(f"claim {key}: a claim that names its own scenes says why no figure computes them")
 
     def register(compute):
         CLAIMS.append(Claim(key, figure, statement, paper_value, tolerance, compute, expected, finding, slow, computes,
-                            finite_elements))
+                            finite_elements, scenes))
         return compute
     return register
 

@@ -43,16 +43,24 @@ SNAP_WINDOWS = ("at each wall the compression threshold and the extension path c
                 "afresh: Fig. 6 draws traced curves, not this window")
 
 
+def _snap_scenes(tds, beyond: bool) -> list:
+    """The scenes `_no_bifurcation_during_snap` reads: the compression threshold and the window up to the snap target
+    at each wall."""
+    return [scene for td in tds for scene in (
+        paper.de_monolayer(td, 0.1, "compression"),
+        paper.low_voltage_snap(td, paper.THRESHOLDS if beyond or td in paper.FIG6_SNAP_BEYOND else paper.PAPER_SEARCH))]
+
+
 def _no_bifurcation_during_snap(ctx, tds, beyond: bool):
     """At V̄ = 0.1: the compression threshold is a compression (P̄ < 0), and no mode bifurcates from λ_i^V up to the
     snap target (modes 1..11, or 1..60 with `beyond`: the extension path cut at the snap target, or at 0.9 of the
     Gent extensibility where the target lies closer to the lock than the stability paths go)."""
     rows, holds = [], True
-    for td in tds:
-        c = first_bifurcation(ctx, paper.de_monolayer(td, 0.1, "compression"), "compression")
+    scenes = _snap_scenes(tds, beyond)
+    for td, compression, window in zip(tds, scenes[::2], scenes[1::2]):
+        c = first_bifurcation(ctx, compression, "compression")
         snap, target = _snap_window(ctx, td, 0.1)
-        settings = paper.THRESHOLDS if beyond or td in paper.FIG6_SNAP_BEYOND else paper.PAPER_SEARCH
-        answer = ctx.stability(paper.low_voltage_snap(td, settings), "extension")
+        answer = ctx.stability(window, "extension")
         e = answer["critical" if beyond else "critical_in_modes"]
         rows.append(f"t^d={td}: × m={c['m']} at P̄={c['P']:.4f}; snap {snap:.3f} -> {target:.3f}, searched to "
                     f"{answer['end']:.3f}: " + ("no bifurcation" if e is None else
@@ -61,20 +69,25 @@ def _no_bifurcation_during_snap(ctx, tds, beyond: bool):
     return Outcome("; ".join(rows), holds)
 
 
+#: The walls of the low-voltage snap windows searched over modes 1..60: Fig. 5's thin walls, Fig. 6's thick ones.
+FIG5_LOW_TD, FIG6_THICK_TD = (0.7, 0.9, 0.98), (0.3, 0.5)
+
+
 @claim("fig5-low-voltage", "Fig. 5 / Sec. 4.2.2", "at V̄ = 0.1 the DE balloon buckles only under a critical "
        "compression (P̄ < 0) and survives the snap-through without encountering buckling",
        "no bifurcation from λ_i^V to the snap target", "modes 1..60; t^d = 0.7, 0.9, 0.98; searched up to the snap "
        "target or 0.9 of the Gent extensibility, whichever comes first (closer to the lock the impedance integration "
-       "is not resolved)", computes=SNAP_WINDOWS)
+       "is not resolved)", computes=SNAP_WINDOWS, scenes=lambda mesh: _snap_scenes(FIG5_LOW_TD, True))
 def _fig5_low(ctx):
-    return _no_bifurcation_during_snap(ctx, (0.7, 0.9, 0.98), beyond=True)
+    return _no_bifurcation_during_snap(ctx, FIG5_LOW_TD, beyond=True)
 
 
 @claim("fig6-low-voltage-snap[m<=11]", "Fig. 6 / Sec. 4.2.2", "at V̄ = 0.1 no bifurcation occurs during the "
        "snap-through process, across Fig. 6's t^d (modes 1..11, the paper's search)", "no bifurcation",
-       "t^d = 0.3, 0.5, 0.7, 0.9, 0.98; up to the snap target or 0.9 of the Gent extensibility", computes=SNAP_WINDOWS)
+       "t^d = 0.3, 0.5, 0.7, 0.9, 0.98; up to the snap target or 0.9 of the Gent extensibility", computes=SNAP_WINDOWS,
+       scenes=lambda mesh: _snap_scenes(paper.FIG6_SAMPLES, False))
 def _fig6_low_paper(ctx):
-    return _no_bifurcation_during_snap(ctx, (0.3, 0.5, 0.7, 0.9, 0.98), beyond=False)
+    return _no_bifurcation_during_snap(ctx, paper.FIG6_SAMPLES, beyond=False)
 
 
 @claim("fig6-low-voltage-snap[m<=60]", "Fig. 6 / Sec. 4.2.2", "at V̄ = 0.1 no bifurcation occurs during the "
@@ -82,9 +95,16 @@ def _fig6_low_paper(ctx):
        "t^d = 0.3, 0.5; up to the snap target or 0.9 of the Gent extensibility",
        slow=True, computes="modes 12..60 up to the snap target of the thick walls (minutes: the inflated thick wall "
                            "is stiff and every mode needs many impedance steps); Fig. 6 searches them on its thin "
-                           "walls only")
+                           "walls only", scenes=lambda mesh: _snap_scenes(FIG6_THICK_TD, True))
 def _fig6_low_all(ctx):
-    return _no_bifurcation_during_snap(ctx, (0.3, 0.5), beyond=True)
+    return _no_bifurcation_during_snap(ctx, FIG6_THICK_TD, beyond=True)
+
+
+def _necking_scenes() -> list:
+    """At V̄ = 0.3 at each wall of `FIG6_SAMPLES`: Fig. 5's scene at its t^d, else the search in extension over the
+    paper's modes."""
+    return [paper.de_monolayer(td, 0.3) if td == paper.FIG5_TD else
+            paper.de_monolayer(td, 0.3, "extension", paper.PAPER_SEARCH) for td in paper.FIG6_SAMPLES]
 
 
 @claim("fig5-necking", "Figs. 5-6 / Sec. 4.2.2", "at V̄ = 0.3 a bifurcation in extension emerges along the path of "
@@ -92,12 +112,10 @@ def _fig6_low_all(ctx):
        "m = 1, λ_snap < λ_neck < snap target",
        "modes 1..60 at t^d = 0.9 (Fig. 5); 1..11 at t^d = 0.3 ... 0.98 (Fig. 6)",
        computes="fresh searches in extension (modes 1..11) at four walls of Fig. 6, independent of the traced curve "
-                "the figure draws")
+                "the figure draws", scenes=lambda mesh: _necking_scenes())
 def _fig5_necking(ctx):
     rows, holds = [], True
-    for td in (0.3, 0.5, 0.7, 0.9, 0.98):
-        scene = paper.de_monolayer(td, 0.3) if td == paper.FIG5_TD else paper.de_monolayer(td, 0.3, "extension",
-                                                                                             paper.PAPER_SEARCH)
+    for td, scene in zip(paper.FIG6_SAMPLES, _necking_scenes()):
         e = first_bifurcation(ctx, scene, "extension")
         snap, target = _snap_window(ctx, td, 0.3)
         rows.append(f"t^d={td}: m={e['m']} at λ_i={e['lambda_i']:.4f} (snap {snap:.4f}, target {target:.3f})")

@@ -131,7 +131,8 @@ def _limit_error(ctx, rate: float, top: float, curve) -> tuple[float, int]:
 
 @claim("viscous-fast-ramp", FIGURE, "a voltage ramp much faster than every τ_k follows the instantaneous elastic "
        "solution (μ + Σμ_k)", "λ_i of the elastic solution with μ + Σμ_k", "1e-6 in λ_i at every step; V̄ ramped "
-       "to 0.9 (above the relaxed snap-through voltage) in 1e-8 τ_1", computes=LIMITS)
+       "to 0.9 (above the relaxed snap-through voltage) in 1e-8 τ_1", computes=LIMITS,
+       scenes=lambda mesh: [ramp_scene(0.9e8, top=0.9, tol=1e-8)])
 def _fast(ctx):
     error, n = _limit_error(ctx, 0.9e8, 0.9, instantaneous_voltage)
     return Outcome(f"max |Δλ_i| = {error:.1e} over {n} steps", error < 1e-6,
@@ -141,7 +142,7 @@ def _fast(ctx):
 
 @claim("viscous-slow-ramp", FIGURE, "a voltage ramp much slower than every τ_k follows the relaxed elastic solution "
        "(μ alone)", "λ_i of the elastic solution with μ", "1e-6 in λ_i at every step; V̄ ramped to 0.5 in 1e8 τ_1",
-       computes=LIMITS)
+       computes=LIMITS, scenes=lambda mesh: [ramp_scene(0.5e-8, top=0.5, tol=1e-8)])
 def _slow(ctx):
     error, n = _limit_error(ctx, 0.5e-8, 0.5, relaxed_voltage)
     return Outcome(f"max |Δλ_i| = {error:.1e} over {n} steps", error < 1e-6,
@@ -162,7 +163,8 @@ def _dissipation(ctx):
 
 @claim("viscous-zero-branches", FIGURE, "with zero branch moduli the history reproduces the elastic answer",
        "λ_i of the elastic solution with μ", "1e-10 in λ_i at every step; V̄ ramped to 0.6 at 0.01 per τ",
-       computes="a ramp of a material with μ_1 = 0 (no figure draws one)")
+       computes="a ramp of a material with μ_1 = 0 (no figure draws one)",
+       scenes=lambda mesh: [ramp_scene(0.01, top=0.6, branches=((0.0, 1.0),))])
 def _zero(ctx):
     answer = ctx.answers(ramp_scene(0.01, top=0.6, branches=((0.0, 1.0),)))["history"]
     lam, V = np.array(answer["series"]["lambda_i"]), np.array(answer["series"]["V"])
