@@ -28,6 +28,9 @@ __all__ = ["columns", "failure_column", "cell_edges", "draw", "draw_map", "HATCH
 HATCHES = ("//", "\\\\", "xx", "..", "oo", "++", "--", "||")
 
 
+#: The words of a stability answer's note where its threshold is at the largest mode searched.
+UNBOUNDED = "is at the largest mode searched"
+
 def columns(summary: dict) -> tuple[str | None, str | None]:
     """(mode column, value column) of a sweep: the first critical mode (`<ask>.<side>.m`) and its λ_i, else no
     mode and the first numeric headline column."""
@@ -106,11 +109,14 @@ def draw_map(ax, summary: dict) -> bool:
     y = value if len(fields) == 1 else _values(rows, fields[1])
     modes = sorted({int(m) for m in mode[np.isfinite(mode)]})
     colours = plt.get_cmap("tab10" if len(modes) <= 10 else "viridis")
+    unbounded = np.array([UNBOUNDED in (r.get("notes") or "") for r in rows])
     for k, m in enumerate(modes):
         pick = mode == m
+        # a threshold at the largest mode searched is not the first: higher modes may come earlier
+        at_top = " (the largest searched: higher modes may come first)" if unbounded[pick].any() else ""
         ax.plot(x[pick], y[pick], "s", ms=9 if len(fields) == 2 else 6, ls="none",
                 color=colours(k % 10 if len(modes) <= 10 else k / max(len(modes) - 1, 1)),
-                label=f"critical mode m = {m}")
+                label=f"critical mode m = {m}{at_top}")
     if mode_column is None:
         ax.plot(x, y, "o", ls="none", color="k", label=value_column)
     missing = ~np.isfinite(value)

@@ -44,6 +44,9 @@ for target in $TARGETS; do
 done
 exit $status
 SCRIPT
-chroot "$root" /usr/bin/env -i HOME=/root PATH=/usr/sbin:/usr/bin:/sbin:/bin CI=true \
+# SIGINT at its default inside (a background job's ignored SIGINT would fail the suite's interrupt tests; a shell
+# cannot reset a signal ignored at its start, so the reset is Python's)
+python3 -c 'import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); os.execvp(sys.argv[1], sys.argv[1:])' \
+    chroot "$root" /usr/bin/env -i HOME=/root PATH=/usr/sbin:/usr/bin:/sbin:/bin CI=true \
     PIP_CERT=/etc/ssl/certs/ca-certificates.crt TARGETS="${DEBIAN13_TARGETS:-test}" PYTEST_ARGS="$*" \
     bash /work/run-targets.sh

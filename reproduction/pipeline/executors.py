@@ -74,8 +74,9 @@ def tuned_call(task: Task) -> Any:
 
 
 class WorkerSetup:
-    """A Dask worker plugin (`Client.register_worker_plugin`: every worker, those that join later too): stops the
-    worker's statistical profiler, which holds the GIL every 10 ms to sample the running point's stack."""
+    """What a Dask worker plugin does on every worker, those that join later too (`DaskExecutor` registers it as a
+    `distributed.WorkerPlugin`): stops the worker's statistical profiler, which holds the GIL every 10 ms to sample
+    the running point's stack."""
 
     name = "reproduction-sweep"
 
@@ -142,9 +143,12 @@ class DaskExecutor(Executor):
             self.close()
             raise InputError(f"--scheduler {address}: no Dask scheduler answers there within {CONNECT_SECONDS:g} s "
                              f"({str(err).splitlines()[0][:120]})") from None
-        if tune:  # `register_plugin` from distributed 2023.9 (Debian 13), `register_worker_plugin` before
+        if tune:
+            # a WorkerPlugin subclass (newer distributed refuses duck-typed plugins); `register_plugin` from
+            # distributed 2023.9 (Debian 13), `register_worker_plugin` before (Debian 12)
+            plugin = type("SweepWorkerSetup", (WorkerSetup, distributed.WorkerPlugin), {})()
             register = getattr(self.client, "register_plugin", None) or self.client.register_worker_plugin
-            register(WorkerSetup())
+            register(plugin)
         info = self.client.scheduler_info()
         self.workers = max(1, len(info.get("workers", {})))
         self.dashboard = self.client.dashboard_link if "dashboard" in info.get("services", {}) else None

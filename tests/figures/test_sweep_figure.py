@@ -74,3 +74,16 @@ def test_a_sweep_without_a_failure_type_is_not_hatched():
     fig, ax = plt.subplots()
     assert sweep_figure.draw_map(ax, data) and not hatched(ax)
     plt.close(fig)
+
+
+def test_a_threshold_at_the_largest_mode_searched_is_marked_as_unbounded():
+    """A row whose stability note says its threshold is at the largest mode searched: that mode's legend entry says
+    higher modes may come first; the other mode's does not."""
+    data = summary({"geometry.te": [0.9, 0.95]}, [None, None])
+    data["rows"][1]["notes"] = "the lowest threshold found, m = 2 at λ_i = 1.11, is at the largest mode searched: ..."
+    fig, ax = plt.subplots()
+    assert sweep_figure.draw_map(ax, data)
+    labels = {line.get_label() for line in ax.get_lines()}
+    assert "critical mode m = 1" in labels
+    assert "critical mode m = 2 (the largest searched: higher modes may come first)" in labels
+    plt.close(fig)
