@@ -130,7 +130,7 @@ def _dimple(ctx):
         runs, _ = _compression_runs(ctx, te)
         plus = runs[paper.DELTA_A]
         A = plus.result.branch.column("A")
-        k = _fem_analysis().nearest(plus.result, 0.28)
+        k = _fem_analysis().nearest_point(plus.result, 0.28)
         theta, r = plus.problem.surface_radius(plus.result.branch.state(k))
         deepest = float(np.degrees(theta[int(np.argmin(r))]))
         from_pole = min(deepest, 180.0 - deepest)
