@@ -23,6 +23,7 @@ from reproduction.cli import main
 from reproduction.continuation.branch import Branch
 from reproduction.errors import InputError
 from reproduction.scene import Geometry, Loading, Material, Scene, StabilitySettings
+from tests.cli.test_interrupts import interrupt_when_loaded
 
 ROOT = Path(__file__).resolve().parents[2]
 BAD = [
@@ -275,30 +276,13 @@ def test_only_the_command_line_takes_ctrl_c_while_loading(argv, orig_argv, expec
     assert interrupt.command_line(argv, orig_argv) is expected
 
 
+CRITICAL = [sys.executable, "-m", "reproduction", "critical", "--td", "0.9", "--te", "0.95", "--V", "0.1"]
+
+
 def _interrupt_after_numpy_loads(delay: float) -> tuple[int, str]:
     """Run `critical`, send SIGINT `delay` s after numpy's extension appears in its memory map (numpy, then scipy,
     load for about two seconds after the project's first statement ran), and return (exit code, stderr)."""
-    process = subprocess.Popen([sys.executable, "-m", "reproduction", "critical", "--td", "0.9", "--te", "0.95",
-                                "--V", "0.1"], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    try:
-        deadline = time.monotonic() + 60.0
-        while process.poll() is None and time.monotonic() < deadline:
-            try:
-                if "_multiarray_umath" in Path(f"/proc/{process.pid}/maps").read_text():
-                    break
-            except OSError:
-                break
-            time.sleep(0.002)
-        time.sleep(delay)
-        assert process.poll() is None, "critical ended before it was interrupted"
-        process.send_signal(signal.SIGINT)
-        _, err = process.communicate(timeout=60)
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
-    return process.returncode, err
+    return interrupt_when_loaded(CRITICAL, "_multiarray_umath", delay)
 
 
 @pytest.mark.parametrize("delay", [0.0, 0.05, 0.3, 1.0])

@@ -43,10 +43,11 @@ def test_an_import_interrupted_in_a_library_is_an_interrupt_and_a_missing_one_an
         flags.load_fem("dolfinx", "detect")
 
 
-def _interrupt_when_loaded(library: str, delay: float = 0.0) -> tuple[int, str]:
-    """Run `detect` on the coarse mesh, send SIGINT `delay` s after `library` appears in its memory map (the
-    moment that library loads), and return (exit code, stderr)."""
-    process = subprocess.Popen(DETECT, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+def interrupt_when_loaded(command: list[str], library: str, delay: float = 0.0) -> tuple[int, str]:
+    """Run `command` (with SIGINT at its default, whatever this process inherited), send SIGINT `delay` s after
+    `library` appears in its memory map (the moment that library loads), and return (exit code, stderr)."""
+    process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120.0
     try:
         while process.poll() is None and time.monotonic() < deadline:
@@ -56,7 +57,7 @@ def _interrupt_when_loaded(library: str, delay: float = 0.0) -> tuple[int, str]:
             except OSError:
                 break
             time.sleep(0.002)
-        assert process.poll() is None, f"detect ended before {library} loaded"
+        assert process.poll() is None, f"{command[3]} ended before {library} loaded"
         time.sleep(delay)
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=60)
@@ -73,7 +74,7 @@ def test_ctrl_c_during_a_finite_element_command_exits_130_with_the_interrupt_lin
     """libpetsc: the stack loading (an interrupted initialisation raised ImportError: "needs Debian's ..."); libgmsh:
     gmsh loading its library (SIGINT was the default there: the process died without a word); later: the solver."""
     pytest.importorskip("dolfinx", reason="the finite elements need Debian's python3-dolfinx")
-    code, err = _interrupt_when_loaded(library, delay)
+    code, err = interrupt_when_loaded(DETECT, library, delay)
     lines = err.strip().splitlines()
     assert code == 130, (code, err[-500:])
     assert lines and lines[-1].startswith("interrupted:") and "Traceback" not in err and "Debian" not in err
