@@ -1,20 +1,24 @@
 """`python -m benchmarks.waits`: the waits a user sees (`make test`, `make figures`, `make archive`), before and after
 a change, into docs/data/waits.csv (docs/benchmarks.md cites it).
 
-The test suite from the per-test durations of a run (a JUnit XML file, `pytest --junitxml`): their sum, the longest
-group of tests one worker must run in one go, and the wall time of two workers scheduled as pytest-xdist's
-`--dist loadgroup` schedules them (a group at a time, a worker taking another group when at most two of its tests
-are left), for the groups of the old rule (one per file, the gallery files together, in file order) and of
-tests/conftest.py (tests joined by the fixtures they share, costliest first).  The commands from the CPU seconds and
-the wall time of `/usr/bin/time -v` reports.  Not one of `make bench`'s modules: it reads measurements, it makes none.
+The test suite from the per-test durations of a run (a JUnit XML file, `pytest --junitxml`, or the durations JSON
+that tests/conftest.py keeps in pytest's cache, `.pytest_cache/v/reproduction/durations`): their sum (the suite's
+work, whatever the schedule) and the longest group of tests one worker must run in one go (the groups of
+tests/conftest.py), and the wall time of two workers as xdist's `--dist loadgroup` hands those groups out; the
+commands (`make test` itself, `make figures`, `make archive`) from the CPU and wall seconds of `/usr/bin/time -v`
+or `time` reports.  `--setting` says where it was measured.  Not one of `make bench`'s modules: it reads
+measurements, it makes none.
 
-    python -m benchmarks.waits --suite-before A.xml --suite-after B.xml \\
-        --figures-before F0.time --figures-after F1.time --archive-before A0.time --archive-after A1.time
+    python -m benchmarks.waits --suite-before A.json --suite-after B.json \\
+        --test-before T0.time --test-after T1.time --setting "quiet 2-core machine, clean clone"
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
+import json
 import re
 import sys
 import xml.etree.ElementTree as ET
@@ -24,13 +28,14 @@ from pathlib import Path
 from reproduction.files import write_csv
 
 CSV = Path(__file__).resolve().parents[1] / "docs" / "data" / "waits.csv"
-GALLERY_FILES = ("test_docs.py", "test_examples.py")
 
 
-def durations(junit: Path) -> dict[str, float]:
-    """{test id: seconds} of a JUnit XML report (set-up, call and tear-down)."""
+def durations(report: Path) -> dict[str, float]:
+    """{test id: seconds} of a JUnit XML report (set-up, call and tear-down) or of a durations JSON file."""
+    if report.suffix != ".xml":
+        return {test: float(seconds) for test, seconds in json.loads(report.read_text()).items()}
     out = {}
-    for case in ET.parse(junit).getroot().iter("testcase"):
+    for case in ET.parse(report).getroot().iter("testcase"):
         if case.find("skipped") is not None:
             continue
         path = case.get("classname", "").replace(".", "/")
@@ -38,15 +43,6 @@ def durations(junit: Path) -> dict[str, float]:
         name = f"{module}.py::" + (f"Test{cls}::" if cls else "") + case.get("name")
         out[name] = out.get(name, 0.0) + float(case.get("time", 0.0))
     return out
-
-
-def file_groups(tests: dict[str, float]) -> list[list[float]]:
-    """The old rule: one group per file (the gallery files together), in file order."""
-    units: dict[str, list[float]] = {}
-    for test, seconds in tests.items():
-        name = test.split("::")[0]
-        units.setdefault("gallery" if name.rsplit("/", 1)[-1] in GALLERY_FILES else name, []).append(seconds)
-    return [units[k] for k in sorted(units)]
 
 
 def fixture_groups(tests: dict[str, float], paths: list[str]) -> list[list[float]]:
@@ -61,7 +57,8 @@ def fixture_groups(tests: dict[str, float], paths: list[str]) -> list[list[float
             for item in session.items:
                 found[item.nodeid] = item.get_closest_marker("xdist_group").args[0]
 
-    pytest.main(["--collect-only", "-q", "-p", "no:cacheprovider", *paths], plugins=[Groups()])
+    with contextlib.redirect_stdout(io.StringIO()):  # the collected ids are not the report
+        pytest.main(["--collect-only", "-q", "-p", "no:cacheprovider", *paths], plugins=[Groups()])
     units: dict[str, list[float]] = {}
     for test, group in found.items():
         if test in tests:
@@ -88,8 +85,12 @@ def schedule(units: list[list[float]], workers: int = 2) -> float:
 
 
 def time_report(path: Path) -> tuple[float, float]:
-    """(CPU seconds, user and system, children included; wall seconds) of a `/usr/bin/time -v` report."""
+    """(CPU seconds, user and system, children included; wall seconds) of a `/usr/bin/time -v` report or of the
+    shell's `time` (its `real`, `user` and `sys` lines)."""
     text = path.read_text()
+    shell = {k: 60 * float(m) + float(x) for k, m, x in re.findall(r"^(real|user|sys)\s+(\d+)m([\d.]+)s$", text, re.M)}
+    if shell:
+        return shell["user"] + shell["sys"], shell["real"]
     cpu = sum(float(re.search(rf"{k} time \(seconds\): ([\d.]+)", text).group(1)) for k in ("User", "System"))
     wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): ([\d:.]+)", text).group(1)
     seconds = 0.0
@@ -98,12 +99,13 @@ def time_report(path: Path) -> tuple[float, float]:
     return cpu, seconds
 
 
-def suite_rows(before: Path, after: Path, paths: list[str]) -> list[dict]:
+def suite_rows(before: Path, after: Path, paths: list[str], setting: str) -> list[dict]:
+    """The sum of the per-test durations and the longest group (tests/conftest.py's groups of the tests collected
+    from `paths`; a test of the run before that is no longer collected counts in the sum only)."""
     old, new = durations(before), durations(after)
-    old_units, new_units = file_groups(old), fixture_groups(new, paths)
-    setting = ("2 workers; the per-test durations of the runs given (pytest --junitxml), grouped and ordered by the "
-               "old rule before, by tests/conftest.py after; the rest of the machine loaded")
-    rows = [("make test: sum of the test durations (s)", sum(map(sum, old_units)), sum(map(sum, new_units))),
+    old_units, new_units = fixture_groups(old, paths), fixture_groups(new, paths)
+    setting = f"2 workers, the per-test durations of each run; {setting}"
+    rows = [("make test: sum of the test durations (s)", sum(old.values()), sum(new.values())),
             ("make test: longest group (s)", max(map(sum, old_units)), max(map(sum, new_units))),
             ("make test: two workers as loadgroup schedules them (s)", schedule(old_units), schedule(new_units))]
     return [{"measure": m, "setting": setting, "before": round(b, 1), "after": round(a, 1),
@@ -119,25 +121,29 @@ def command_rows(name: str, before: list[Path], after: list[Path], setting: str)
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.waits", description=__doc__.splitlines()[0])
-    for name in ("suite", "figures", "archive"):
+    for name in ("suite", "test", "figures", "archive", "archive-alone"):
         many = {} if name == "suite" else {"nargs": "+"}  # a command's reports: summed
         parser.add_argument(f"--{name}-before", type=Path, **many)
         parser.add_argument(f"--{name}-after", type=Path, **many)
     parser.add_argument("--paths", nargs="*", default=["tests"], help="what the suite collected (default: tests)")
+    parser.add_argument("--setting", default="the project's 2-core machine, the rest of the machine loaded",
+                        help="where the runs were measured (the CSV's setting column)")
     parser.add_argument("--out", type=Path, default=CSV)
     args = parser.parse_args(argv)
     rows = []
     if args.suite_before and args.suite_after:
-        rows += suite_rows(args.suite_before, args.suite_after, args.paths)
-    if args.figures_before and args.figures_after:
-        rows += command_rows("make figures (empty store)", args.figures_before, args.figures_after,
-                             "coarse mesh, 2 cores, the rest of the machine loaded")
-    if args.archive_before and args.archive_after:
-        rows += command_rows("make archive after make figures", args.archive_before, args.archive_after,
-                             "coarse mesh, 2 cores, the store of make figures, the rest of the machine loaded")
+        rows += suite_rows(args.suite_before, args.suite_after, args.paths, args.setting)
+    commands = (("test", "make test", "2 workers"), ("figures", "make figures (empty store)", "coarse mesh"),
+                ("archive", "make archive after make figures", "coarse mesh, the store of make figures"),
+                ("archive_alone", "make archive (empty store)", "coarse mesh"))
+    for name, label, what in commands:
+        before, after = getattr(args, f"{name}_before"), getattr(args, f"{name}_after")
+        if before and after:
+            rows += command_rows(label, before, after, f"{what}; {args.setting}")
     if not rows:
         parser.error("give at least one pair of --X-before and --X-after")
-    write_csv(args.out, rows, {"command": "python -m benchmarks.waits " + " ".join(sys.argv[1:])})
+    given = sys.argv[1:] if argv is None else argv
+    write_csv(args.out, rows, {"command": "python -m benchmarks.waits " + " ".join(given)})
     print(args.out)
     return 0
 

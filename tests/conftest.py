@@ -71,6 +71,7 @@ def known_durations(config) -> dict[str, float]:
     return known
 
 
+@pytest.hookimpl(tryfirst=True)  # before xdist's own hook, which reads the marks into the test ids (`id@group`)
 def pytest_collection_modifyitems(config, items):
     """Each test marked with its group; under xdist the groups ordered costliest first (a stable sort: the tests of
     a group keep their order)."""
@@ -96,10 +97,17 @@ def pytest_sessionstart(session):
     _RUN = None if hasattr(session.config, "workerinput") else {}
 
 
+def test_id(nodeid: str) -> str:
+    """The test id without the `@group` suffix that `--dist loadgroup` gives it."""
+    head, _, group = nodeid.rpartition("@")
+    return head if head and "::" not in group and "]" not in group else nodeid
+
+
 def pytest_runtest_logreport(report):
     """The duration of each test: its set-up, call and tear-down."""
     if _RUN is not None:
-        _RUN[report.nodeid] = _RUN.get(report.nodeid, 0.0) + report.duration
+        nodeid = test_id(report.nodeid)
+        _RUN[nodeid] = _RUN.get(nodeid, 0.0) + report.duration
 
 
 def pytest_sessionfinish(session):

@@ -22,6 +22,7 @@ The checks read the source with `ast`; a fixture shows once that a forbidden imp
 from __future__ import annotations
 
 import ast
+import functools
 import subprocess
 import sys
 from pathlib import Path
@@ -55,10 +56,19 @@ SHARED_NAMES = {"LOG": "each module's logger", "detect": "the detection of each 
                 "integrate": "the history of each solver (physics/history.py, fem/axisymmetric/viscous_history.py)"}
 
 
-def imports(path: Path, top_level_only: bool) -> set[str]:
-    """Modules imported by a source file (relative imports resolved against the `reproduction` package);
-    `top_level_only`: those run when the module is imported (not inside functions)."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
+@functools.lru_cache(maxsize=None)
+def syntax_tree(source: str) -> ast.Module:
+    """The parsed source, once per text (the checks walk the same files many times; an edited copy is new text)."""
+    return ast.parse(source)
+
+
+def parse(path: Path) -> ast.Module:
+    return syntax_tree(path.read_text(encoding="utf-8"))
+
+
+@functools.lru_cache(maxsize=None)
+def _imports_of(source: str, top_level_only: bool) -> frozenset[str]:
+    tree = syntax_tree(source)
     nodes = tree.body if top_level_only else list(ast.walk(tree))
     found = set()
     for node in nodes:
@@ -67,7 +77,13 @@ def imports(path: Path, top_level_only: bool) -> set[str]:
         elif isinstance(node, ast.ImportFrom) and node.module:
             found.add(node.module)
             found |= {f"{node.module}.{a.name}" for a in node.names}
-    return found
+    return frozenset(found)
+
+
+def imports(path: Path, top_level_only: bool) -> set[str]:
+    """Modules imported by a source file (relative imports resolved against the `reproduction` package);
+    `top_level_only`: those run when the module is imported (not inside functions)."""
+    return set(_imports_of(path.read_text(encoding="utf-8"), top_level_only))
 
 
 def module_file(package_root: Path, module: str) -> Path | None:
@@ -121,7 +137,7 @@ def violations(package_root: Path) -> list[str]:
             if bad:
                 out.append(f"{name} reaches {bad[0]}: the FE detection must not use the impedance solver")
         if name != "fem/compat.py" and name.startswith("fem/"):
-            tree = ast.parse(path.read_text(encoding="utf-8"))
+            tree = parse(path)
             for node in ast.walk(tree):
                 attr = node.attr if isinstance(node, ast.Attribute) else None
                 keyword = node.arg if isinstance(node, ast.keyword) else None
@@ -145,7 +161,7 @@ def layer_of(package: str) -> int | None:
 def project_imports(package_root: Path, path: Path) -> list[tuple[str, int, bool]]:
     """(module, line, inside a function) for every import of a `reproduction` module by a source file, each name
     of a `from reproduction.x import y` resolved to the module `reproduction.x.y` where that is one."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
+    tree = parse(path)
     top = {id(node) for node in tree.body}
     found = []
     for node in ast.walk(tree):
@@ -239,7 +255,7 @@ def defined_names(package_root: Path) -> dict[str, list[str]]:
     for path in sorted(pkg.rglob("*.py")):
         if path == pkg / "__init__.py":
             continue
-        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        for node in parse(path).body:
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
                 names = [node.name]
             elif isinstance(node, (ast.Assign, ast.AnnAssign)):

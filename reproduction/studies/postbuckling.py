@@ -17,12 +17,12 @@ an even critical mode is refused, the perfect mesh leaving the symmetric state b
 The store.  Each branch lives in `store.folder("branch", parts)` with `parts` what determines its path (geometry,
 material, V̄, side, mesh, K/mu, the continuation steps, the method, the critical mode and, for the shapes taken at
 it, its stretch, the signed delta A and the shape), not its stopping rules (A_max, the P̄ range, max_steps,
-lambda_i_min, pole_gap_min): a stopping rule does not change the steps.  So a stored branch that went further than
-asked is read cut at the first point where the asked rules stop it (`continuation.replay`), one that ended on a
-rule the request relaxes is resumed from its last points, and one that ended because its steps became too small is
-final (why a branch ended is saved with it).  The critical eigenvector is `store.array("mode", ...)` (serial runs;
-under MPI each rank holds its own part and it is computed again).  A branch request answered from the store
-counts one hit, one that computed counts one miss.
+lambda_i_min, pole_gap_min, the first limit point): a stopping rule does not change the steps.  So a stored branch
+that went further than asked is read cut at the first point where the asked rules stop it (`continuation.replay`),
+one that ended on a rule the request relaxes is resumed from its last points, and one that ended because its steps
+became too small is final (why a branch ended is saved with it).  The critical eigenvector is
+`store.array("mode", ...)` (serial runs; under MPI each rank holds its own part and it is computed again).  A
+branch request answered from the store counts one hit, one that computed counts one miss.
 
 The amplitude A of Section 5.3 is recorded unsigned; the column A_signed carries the sign of delta A (or of the
 null vector), as in the paper's diagrams.
@@ -104,15 +104,16 @@ def settings(scene, side: str, **changes) -> continuation.Settings:
     return arclength_settings(pb, direction_of(side), BRANCH_SETTINGS, **{**limits, **changes})
 
 
-def stop_rule(scene) -> Callable:
+def stop_rule(scene, at_fold: bool = False) -> Callable:
     """|A| > A_max, or the inner surface near the centre (lambda_i < lambda_i_min), or the poles about to touch
-    (gap < pole_gap_min R_o: the model has no contact)."""
+    (gap < pole_gap_min R_o: the model has no contact); `at_fold`: also at the first limit point, for a run read
+    only up to it (`analysis.limit_point`, Koiter's law)."""
     pb = scene.postbuckling
 
     def stop(point) -> bool:
         d = point.data
         return (d.get("A", 0.0) > pb.A_max or d.get("lambda_i_min", 1.0) < pb.lambda_i_min
-                or d.get("pole_gap", 1.0) < pb.pole_gap_min)
+                or d.get("pole_gap", 1.0) < pb.pole_gap_min or (at_fold and d.get("event") == "fold"))
 
     return stop
 
@@ -140,17 +141,22 @@ def problem_for(scene, side: str, critical: dict | None = None, delta: float = 0
     `vector` for the eigenvector shape, if delta != 0) seen as a continuation problem in P̄."""
     model = model_for(scene, comm)
     if delta:
-        shape = scene.postbuckling.shape
-        if shape == "legendre":
-            imperfections.legendre(model.msh, critical["m"], delta)
-        elif shape == "impedance":
-            state = radial.state_at_stretch(critical["lambda_i"], scene.loading.V, scene.geometry, scene.material)
-            imperfections.impedance(model.msh, scene.geometry, modes.mode_at(scene, side, critical), state, delta)
-        else:
-            imperfections.perturb_mesh(model, vector, delta)
-        model.refresh_reference()  # the surfaces and the cavity of the perturbed section
+        _imperfect(model, scene, side, critical, delta, vector)
     pb = scene.postbuckling
     return BalloonProblem(model, "P", track=track, sign=sign, holds=pb.controls, reservoir=pb.reservoir)
+
+
+def _imperfect(model, scene, side: str, critical: dict, delta: float, vector) -> None:
+    """Move the model's mesh by delta times the critical mode of `scene.postbuckling.shape`."""
+    shape = scene.postbuckling.shape
+    if shape == "legendre":
+        imperfections.legendre(model.msh, critical["m"], delta)
+    elif shape == "impedance":
+        state = radial.state_at_stretch(critical["lambda_i"], scene.loading.V, scene.geometry, scene.material)
+        imperfections.impedance(model.msh, scene.geometry, modes.mode_at(scene, side, critical), state, delta)
+    else:
+        imperfections.perturb_mesh(model, vector, delta)
+    model.refresh_reference()  # the surfaces and the cavity of the perturbed section
 
 
 def _loaded(problem, V: float, quiet: bool = True) -> np.ndarray:
@@ -214,12 +220,12 @@ def _resumable(branch: Branch) -> bool:
 
 
 def _grow(scene, side: str, store: Store, parts: dict, label: str, make_problem: Callable, start: Callable,
-          quiet: bool, record: dict) -> tuple[continuation.Result, object, str | None]:
-    """The branch of `parts`: read from the store (cut at the scene's stop), resumed, or computed.
+          quiet: bool, record: dict, at_fold: bool = False) -> tuple[continuation.Result, object, str | None]:
+    """The branch of `parts`: read from the store (cut at the scene's stop, `stop_rule`), resumed, or computed.
     make_problem() builds its problem; start(problem) -> (x0, p0, initial_direction) starts a new one.
     Returns (result, problem or None if nothing was computed, csv path)."""
     comm = MPI.COMM_WORLD
-    s, stop = settings(scene, side), stop_rule(scene)
+    s, stop = settings(scene, side), stop_rule(scene, at_fold)
     stem = store.folder("branch", parts, f"{label_of(scene, side)}-{label}")
     csv = None if stem is None else f"{stem}.csv"
     stored = _stored(stem, comm)
@@ -274,12 +280,14 @@ def _imperfect_parts(scene, side: str, critical: dict, delta: float) -> tuple[di
             f"dA{delta:+g}")
 
 
-def branch_runs(scene, side: str, critical: dict, store: Store, quiet: bool = True) -> list[BranchRun]:
+def branch_runs(scene, side: str, critical: dict, store: Store, quiet: bool = True,
+                at_fold: bool = False) -> list[BranchRun]:
     """The post-buckling branches of Section 5.3 of `scene` on `side`, from the stability threshold `critical`
     ({m, lambda_i, P, V}): one per sign of `scene.postbuckling.signs` (method "imperfect") or +-phi ("switch").
-    Branches not yet in the store are first computed side by side (`compute_runs`)."""
+    `at_fold`: the imperfect branches end at their first limit point too (`stop_rule`; what Koiter's law reads of
+    them).  Branches not yet in the store are first computed side by side (`compute_runs`)."""
     _check(scene, side)
-    compute_runs([(scene, side, critical)], store, quiet=quiet)
+    compute_runs([(scene, side, critical)], store, quiet=quiet, at_fold=at_fold)
     if scene.postbuckling.method == "switch":
         return _switched(scene, side, critical, store, quiet)[0]
     pb = scene.postbuckling
@@ -294,7 +302,7 @@ def branch_runs(scene, side: str, critical: dict, store: Store, quiet: bool = Tr
 
         result, problem, csv = _grow(scene, side, store, parts, label, make,
                                      lambda problem: (_loaded(problem, scene.loading.V), 0.0, None), quiet,
-                                     {"imperfection": {**mode, "delta_A": delta}, "impedance": critical})
+                                     {"imperfection": {**mode, "delta_A": delta}, "impedance": critical}, at_fold)
         runs.append(BranchRun(label, int(math.copysign(1, delta)), delta, result, csv, make, problem))
     return runs
 
@@ -405,7 +413,7 @@ def normal_form(scene, side: str, critical: dict, store: Store, quiet: bool = Tr
         m = found["m"]
         pair = min((q for q in problem.spectrum(event.x, event.p).pairs if q.mode == m), key=lambda q: abs(q.value))
         phi = pair.vector * np.sign(pair.legendre[m])
-        f = _forcing(scene, side, critical, event.x, event.p, phi, store)
+        f = _forcing(scene, side, critical, problem, event.x, event.p, phi, store)
         form = found["normal_form"]
         if found["kind"] == "transcritical":
             exponent, C = 0.5, math.sqrt(2.0 * abs(form["a3"] * f)) / abs(form["c2"])
@@ -417,16 +425,26 @@ def normal_form(scene, side: str, critical: dict, store: Store, quiet: bool = Tr
     return store.memo("fem", parts, compute, f"{label_of(scene, side)}-normal-form")
 
 
-def _forcing(scene, side: str, critical: dict, x: np.ndarray, p: float, phi: np.ndarray, store: Store) -> float:
-    """f = -phi^T dR/d(delta) at the state (x, p): the residual of that state on the meshes moved by +-delta A
-    times the imperfection (central difference; the perfect mesh's residual there is zero)."""
+def _forcing(scene, side: str, critical: dict, problem, x: np.ndarray, p: float, phi: np.ndarray,
+             store: Store) -> float:
+    """f = -phi^T dR/d(delta) at the state (x, p) of the perfect mesh's `problem`: the residual of that state on
+    its mesh moved by +-delta A times the imperfection (central difference; the perfect mesh's residual there is
+    zero), each move from the perfect nodes, which are put back after."""
     pb = scene.postbuckling
     vector = critical_mode(scene, side, critical, store) if pb.shape == "eigenvector" else None
+    model = problem.model
+    nodes = model.msh.geometry.x
+    perfect = nodes.copy()
+    model.set_loads(V=scene.loading.V)
     residuals = []
-    for delta in (pb.delta_A, -pb.delta_A):
-        problem = problem_for(scene, side, critical, delta, vector, track=0)
-        problem.model.set_loads(V=scene.loading.V)
-        residuals.append(problem.residual(x, p))
+    try:
+        for delta in (pb.delta_A, -pb.delta_A):
+            nodes[:] = perfect
+            _imperfect(model, scene, side, critical, delta, vector)
+            residuals.append(problem.residual(x, p))
+    finally:
+        nodes[:] = perfect
+        model.refresh_reference()
     comm = MPI.COMM_WORLD
     dR = (residuals[0] - residuals[1]) / (2 * pb.delta_A)
     return -comm.allreduce(float(np.dot(phi[: len(dR)], dR)), op=MPI.SUM)
@@ -473,20 +491,21 @@ def follow(scene, side: str, critical: dict, store: Store, quiet: bool = False, 
 
 
 # --- side by side ---------------------------------------------------------------------------------------------------
-def compute_runs(items, store: Store, workers: int | None = None, quiet: bool = True) -> None:
+def compute_runs(items, store: Store, workers: int | None = None, quiet: bool = True, at_fold: bool = False) -> None:
     """Compute into the store, side by side in worker processes (`reproduction.pool`), what the (scene, side,
     critical) `items` need and the store cannot answer yet: the critical modes, then every branch (one job per
     sign; a switched pair is one job), and the finite-element detection of a scene that asks "fem" (critical
     None).  `workers`: how many processes (default the least `postbuckling.workers` of the scenes, at most the
     cores); with one, fewer than two jobs, no store or under MPI nothing is done here and the callers compute as
-    they read.  A job a worker could not do is left to them."""
+    they read.  `at_fold`: the imperfect branches only to their first limit point (`stop_rule`).  A job a worker
+    could not do is left to them."""
     if store.root is None or MPI.COMM_WORLD.size > 1 or not items:
         return
     workers = workers or min(scene.postbuckling.workers for scene, _, _ in items)
     workers = min(workers, os.cpu_count() or 1)
     jobs: dict[str, pool.Job] = {}
     for scene, side, critical in items:
-        for job in _jobs(scene, side, critical, store, quiet):
+        for job in _jobs(scene, side, critical, store, quiet, at_fold):
             jobs.setdefault(job.key, job)
     # side by side only if two jobs can run at once (two without needs, or two that are not critical modes)
     if workers < 2 or (sum(not j.needs for j in jobs.values()) < 2
@@ -496,7 +515,7 @@ def compute_runs(items, store: Store, workers: int | None = None, quiet: bool = 
     store.misses += sum(job.error is None for job in done)
 
 
-def _jobs(scene, side: str, critical: dict | None, store: Store, quiet: bool) -> list[pool.Job]:
+def _jobs(scene, side: str, critical: dict | None, store: Store, quiet: bool, at_fold: bool = False) -> list[pool.Job]:
     """The jobs that the store cannot answer yet for one scene and side (see `compute`): `compute_job` of a spec."""
     base = {"scene": scene.to_dict(), "side": side, "critical": critical, "quiet": quiet, "store": str(store.root)}
     name = f"{label_of(scene, side)}"
@@ -519,8 +538,9 @@ def _jobs(scene, side: str, critical: dict | None, store: Store, quiet: bool) ->
         parts, label = _imperfect_parts(scene, side, critical, delta)
         stem = store.folder("branch", parts, f"{label_of(scene, side)}-{label}")
         stored = _stored(stem, MPI.COMM_WORLD)
-        if stored is None or continuation.replay(stored, settings(scene, side), stop_rule(scene)) is None:
-            jobs.append(job(f"{name} {label}", {"kind": "branch", "signs": "+" if delta > 0 else "-"}, needs, cost))
+        if stored is None or continuation.replay(stored, settings(scene, side), stop_rule(scene, at_fold)) is None:
+            jobs.append(job(f"{name} {label}", {"kind": "branch", "signs": "+" if delta > 0 else "-",
+                                                "at_fold": at_fold}, needs, cost))
     return jobs
 
 
@@ -543,4 +563,4 @@ def compute_job(spec: dict) -> None:
         critical_mode(scene, side, critical, store, spec["quiet"])
     else:
         branch_runs(scene.replace(postbuckling={"signs": spec["signs"], "workers": 1}), side, critical, store,
-                    spec["quiet"])
+                    spec["quiet"], spec.get("at_fold", False))

@@ -326,9 +326,11 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
     random_paths = [p for label, p in paths.items() if label.startswith("seed")]
     # the axisymmetric model's imperfection +-P_m: for odd m one shape (O(2)^-), for even m two (poles out, in)
     signs = {"O(2)^-": "+"} if m % 2 else {"O(2)+": "+", "O(2)-": "-"}
+    wanted = {name: sign for name, sign in signs.items() if settings.axisymmetric and name in typed}
+    axi_first = axisymmetric_threshold(scene, side, m) if wanted else None  # one detection serves both signs
     compared = {name: axisymmetric_comparison(scene, side, typed[name], m, amplitude, A_end, first["P"], critical_of,
-                                              sign)
-                for name, sign in signs.items() if settings.axisymmetric and name in typed}
+                                              axi_first, sign)
+                for name, sign in wanted.items()}
     lowest = min(typed, key=lambda name: abs(typed[name]["limit"]["P"])) if typed else None
     # past a transcritical threshold a path may turn above P̄_c: the balloons that snap are those that turn below it
     snapping = sorted((name for name in typed if abs(typed[name]["limit"]["P"]) < abs(first["P"])),
@@ -344,14 +346,25 @@ def which_branch(scene, side: str = "compression", log=None, comm=MPI.COMM_WORLD
             "seconds": time.perf_counter() - start_time}
 
 
+def axisymmetric_threshold(scene, side: str, m: int) -> dict:
+    """The axisymmetric model's first bifurcation on the path of `scene` (its mesh of the same level), by its own
+    detection; ConvergenceError unless it is of mode m."""
+    axi = scene.replace(asks=("fem",), fem=dataclasses.replace(scene.fem, model="axisymmetric", max_bifurcations=1))
+    found = detect.detect(axi, side, log=lambda msg: None)["first"]
+    if found is None or found["m"] != m:
+        raise ConvergenceError(f"the axisymmetric model's first bifurcation is not of mode {m}: {found}")
+    return found
+
+
 def axisymmetric_comparison(scene, side: str, path: dict, m: int, amplitude: float, A_end: float,
-                            P_c: float, critical_of: Callable | None, sign: str = "+") -> dict:
+                            P_c: float, critical_of: Callable | None, found: dict, sign: str = "+") -> dict:
     """The axisymmetric model's imperfect path with the same imperfection, `sign` P_m(cos Theta) e_R of peak
     amplitude amplitude sqrt(2m+1) (the RMS of P_m over the sphere is 1/sqrt(2m+1)), on its mesh of the same level,
     against the 3D path of the axisymmetric type of that shape: the limit loads and P̄ at equal A past the limit
     point, also as fractions of each model's own threshold (the axisymmetric one's from its detection, the 3D
     one's `P_c`), since the coarse meshes place the thresholds a few per cent apart; `critical_of(scene, side, store)`
-    the impedance threshold of the axisymmetric scene, from which its branch starts."""
+    the impedance threshold of the axisymmetric scene, from which its branch starts; `found`: the axisymmetric
+    model's first bifurcation (`axisymmetric_threshold`)."""
     if critical_of is None:
         raise InputError("which_branch.axisymmetric: the comparison starts from the impedance threshold; pass "
                          "critical_of (the pipeline's), or set axisymmetric = false")
@@ -364,10 +377,6 @@ def axisymmetric_comparison(scene, side: str, path: dict, m: int, amplitude: flo
         (run,) = postbuckling.branch_runs(axi, side, critical, store)
         branch = run.result.branch
         P, A = branch.column("P"), branch.column("A")
-    found = detect.detect(axi.replace(asks=("fem",), fem=dataclasses.replace(axi.fem, max_bifurcations=1)), side,
-                          log=lambda msg: None)["first"]
-    if found is None or found["m"] != m:
-        raise ConvergenceError(f"the axisymmetric model's first bifurcation is not of mode {m}: {found}")
     k = int(np.argmax(np.abs(P)))  # the axisymmetric path's limit point
     P, A = P[k:][: _monotone(A[k:])], A[k:][: _monotone(A[k:])]
     rows = path["rows"][path["limit"]["index"]:]

@@ -318,12 +318,20 @@ def _descendants_alive(marker: str) -> list[int]:
     return alive
 
 
+def _wait_for_pool(marker: str, timeout: float = 60.0) -> None:
+    """Until the run and at least one worker of its pool are alive (the figure is then computing)."""
+    deadline = time.perf_counter() + timeout
+    while len(_descendants_alive(marker)) < 2:
+        assert time.perf_counter() < deadline, f"no worker pool within {timeout} s"
+        time.sleep(0.1)
+
+
 def test_ctrl_c_stops_a_figure_with_one_line(tmp_path):
     """fig06 runs its traces on two worker processes for a minute or more; Ctrl-C stops it with one line and exit
     130, and nothing of the figure is drawn.  How fast is not asserted here: 0.2 s when run alone, but 13-75 s were
     seen late in the full suite, not yet explained; the communicate timeout fails a stop that hangs."""
     run = _figure_run(tmp_path, "fig06")
-    time.sleep(4.0)
+    _wait_for_pool(str(tmp_path))
     os.killpg(run.pid, signal.SIGINT)      # what a terminal's Ctrl-C does: the whole process group
     _, err = run.communicate(timeout=150)
     assert run.returncode == 130 and not (tmp_path / "fig06.pdf").exists()
@@ -334,8 +342,7 @@ def test_ctrl_c_stops_a_figure_with_one_line(tmp_path):
 
 def test_workers_die_with_their_parent(tmp_path):
     run = _figure_run(tmp_path, "fig08")
-    time.sleep(4.0)
-    assert len(_descendants_alive(str(tmp_path))) >= 2   # the parent and its pool
+    _wait_for_pool(str(tmp_path))  # the parent and its pool
     os.kill(run.pid, signal.SIGKILL)
     run.communicate(timeout=30)
     deadline = time.perf_counter() + 10.0

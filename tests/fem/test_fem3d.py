@@ -1,7 +1,7 @@
 """The 3D shell model: mesh, energy, rigid motions, fundamental state, (2m+1)-fold detection, MPI.
 
 The detection reads nothing from the impedance method; the tests compare afterwards.  The default suite runs
-the DE monolayer t^e = 1 on the coarse 3D mesh (about 3 minutes on 2 shared cores) and the checks that need no
+the DE monolayer t^e = 1 on the coarse 3D mesh (75 s of CPU on one rank) and the checks that need no
 path on a small mesh; the bilayers and the mesh convergence are `slow` (benchmarks/bench_fem3d.py has them all).
 """
 
@@ -46,17 +46,14 @@ def scene3d(te: float, mesh="coarse", **fem) -> Scene:
 
 
 def loaded(model, V=0.3, P=0.0):
-    """The model's equilibrium at (P, V), reached through the continuation's Newton."""
+    """The model's equilibrium at (P, V), one Newton solve of the continuation's from rest (3 iterations on the
+    small bilayer at V̄ = 0.3, P̄ = -0.3; ramping V̄ first reaches the same state to 1e-9)."""
     from reproduction import continuation
-    from reproduction.fem.axisymmetric.problem import ramp
     from reproduction.fem.shell.problem import ShellProblem
 
     problem = ShellProblem(model, "P", nev=6)  # the eigen-solver is built only when a test asks for it
-    if V:
-        ramp(problem, "V", V)
-    if P:
-        corr = continuation.newton(problem, problem.state(), P, continuation.Settings())
-        problem.load(corr.x, P)
+    model.set_loads(V=V)
+    problem.load(continuation.newton(problem, problem.state(), P, continuation.Settings()).x, P)
     return problem
 
 
@@ -190,33 +187,46 @@ def test_fundamental_state_agrees_with_the_radial_solution(small_bilayer):
     assert np.all(model.w.x.array[elastic_nodes] == 0.0) and phi_dofs.size > elastic_nodes.size
 
 
-def _inner_face_modes(kappa_pointwise, P=-0.54, nev=8) -> list[tuple[float, float, float]]:
-    """(eigenvalue, purity of its degree, max |u| on the inner face) of the lowest `nev` pairs of the small
-    bilayer at V̄ = 0.3 and P̄, each mode scaled to a unit RMS u_R on the outer surface."""
-    from reproduction.fem.axisymmetric.problem import natural_to
-
-    model = ShellModel(Geometry(0.9, 0.9), MAT, Model3DOptions(mesh=SMALL, kappa_pointwise=kappa_pointwise))
-    problem = loaded(model, V=0.3)
-    problem.nev = nev
-    x = natural_to(problem, P, "P")
+def _inner_face_modes(problem, P: float) -> list[tuple[float, float, float]]:
+    """(eigenvalue, purity of its degree, max |u| on the inner face) of the problem's lowest `nev` pairs at its
+    current state, each mode scaled to a unit RMS u_R on the outer surface."""
+    model = problem.model
     inner = model.owned_surface_nodes(INNER)
     out = []
-    for q in problem.spectrum(x, P).pairs:
+    for q in problem.spectrum(problem.state(), P).pairs:
         values = np.zeros(model.n_local)
         values[: model.n_owned] = q.vector
         out.append((q.value, q.purity, float(np.linalg.norm(model.displacement(values)[inner], axis=1).max())))
     return out
 
 
-def test_the_mixed_form_has_no_spurious_modes_of_the_inner_face():
+def test_the_mixed_form_has_no_spurious_modes_of_the_inner_face(small_bilayer):
     """At P̄ = -0.54 the hydrostatic pre-stress at the DE layer's inner face is about 0.5 mu^d.  With the P1
     pressure alone a mode of that face (impure in degree, large there: measured purity 0.52, max |u| 10.1 against
     2.0-2.6 for the global modes) comes among the lowest, and on the coarse mesh five such modes are unstable,
     which neither the impedance method nor the axisymmetric model has (docs/fem3d.md); the pointwise share
     K_pw = 10 mu of the volume penalty removes them and leaves the global modes (degree 2: 6.54 against 6.50)."""
-    spurious = _inner_face_modes(0.0)
+    from reproduction import continuation
+    from reproduction.fem.shell.problem import ShellProblem
+
+    P = -0.54
+    model, _ = small_bilayer  # the default pointwise share, at V̄ = 0.3
+    saved, loads = model.get_state(), model.loads
+    try:
+        problem = ShellProblem(model, "P", nev=8)
+        problem.load(continuation.newton(problem, saved, P, continuation.Settings()).x, P)
+        kept = _inner_face_modes(problem, P)
+        # K_pw = 0 on the same mesh, Newton from the state just found (the two forms' equilibria differ by the
+        # discretisation only: the same eigenvalues to 1e-9 as when ramped from rest)
+        bare = ShellModel(Geometry(0.9, 0.9), MAT, Model3DOptions(mesh=SMALL, kappa_pointwise=0.0))
+        bare.set_loads(V=0.3)
+        other = ShellProblem(bare, "P", nev=8)
+        other.load(continuation.newton(other, problem.state(), P, continuation.Settings()).x, P)
+        spurious = _inner_face_modes(other, P)
+    finally:
+        model.set_state(saved)
+        model.set_loads(**loads)
     assert any(purity < 0.8 and size > 5 for _, purity, size in spurious)
-    kept = _inner_face_modes(None)  # the default pointwise share
     assert all(purity > 0.95 and size < 4 for _, purity, size in kept)
     assert kept[0][0] == pytest.approx(spurious[0][0], rel=0.02)  # the degree-2 cluster: 6.54 and 6.50
 

@@ -144,7 +144,9 @@ def necked_branches(tmp_path_factory):
     from reproduction.continuation.branch import Branch
     from reproduction.store import Store
 
-    scene = paper.postbuckling_scene(1.0, side="extension", mesh="coarse", controls=("Q", "gas"))
+    # workers=1: the branches in this process, one after the other (the same branches; the suite's workers already
+    # fill the cores, and a pool's processes would each load the FE stack and build the model again)
+    scene = paper.postbuckling_scene(1.0, side="extension", mesh="coarse", controls=("Q", "gas"), workers=1)
     answer = pipeline.run(scene, Store(tmp_path_factory.mktemp("necked")))["postbuckling"]["extension"]
     return answer, [Branch.load(Path(run["csv"]).with_suffix("")) for run in answer["branches"]]
 

@@ -32,6 +32,23 @@ def pid_after(argument):
     return os.getpid()
 
 
+def long_job(argument):
+    """pid_after, its start marked in `path`.started (the test acts once every worker is inside a job)."""
+    with open(argument[1] + ".started", "a") as f:
+        f.write(f"{os.getpid()}\n")
+    return pid_after(argument)
+
+
+def wait_until_started(path, n: int, timeout: float = 60.0) -> None:
+    marker = f"{path}.started"
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if os.path.exists(marker) and len(open(marker).read().split()) >= n:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"{n} workers did not start their jobs within {timeout} s")
+
+
 #: The process that imported this module: a fresh worker imports it itself, a fork inherits its parent's import.
 IMPORTED_IN = os.getpid()
 
@@ -84,10 +101,10 @@ def test_a_lambda_cannot_go_to_a_worker(start):
 def test_ctrl_c_stops_the_workers_at_once(tmp_path, start):
     """SIGINT to the parent during a map of long jobs: the parent ends within a few seconds and no worker is left."""
     script = ("import sys; sys.path.insert(0, %r); from reproduction import pool; from tests.pipeline.test_pool import "
-              "pid_after; pool.forking = lambda: %r; pool.parallel_map(pid_after, [(60.0, %r)] * 2, 2, 'demo', "
+              "long_job; pool.forking = lambda: %r; pool.parallel_map(long_job, [(60.0, %r)] * 2, 2, 'demo', "
               "quiet=True)" % (os.getcwd(), start == "fork", str(tmp_path / "pids")))
     parent = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)
+    wait_until_started(tmp_path / "pids", 2)
     children = subprocess.run(["pgrep", "-P", str(parent.pid)], capture_output=True, text=True).stdout.split()
     assert len(children) == 2
     parent.send_signal(2)
@@ -101,10 +118,10 @@ def test_ctrl_c_stops_the_workers_at_once(tmp_path, start):
 def test_the_workers_die_with_their_parent(tmp_path, start):
     """The parent killed outright (SIGKILL: no handler runs): its workers end too."""
     script = ("import sys; sys.path.insert(0, %r); from reproduction import pool; from tests.pipeline.test_pool import "
-              "pid_after; pool.forking = lambda: %r; pool.parallel_map(pid_after, [(60.0, %r)] * 2, 2, 'demo', "
+              "long_job; pool.forking = lambda: %r; pool.parallel_map(long_job, [(60.0, %r)] * 2, 2, 'demo', "
               "quiet=True)" % (os.getcwd(), start == "fork", str(tmp_path / "pids")))
     parent = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.DEVNULL)
-    time.sleep(4.0)
+    wait_until_started(tmp_path / "pids", 2)
     children = subprocess.run(["pgrep", "-P", str(parent.pid)], capture_output=True, text=True).stdout.split()
     assert len(children) == 2
     parent.kill()

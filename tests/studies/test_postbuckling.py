@@ -27,12 +27,16 @@ from reproduction.errors import InputError  # noqa: E402
 from reproduction.fem.axisymmetric import analysis  # noqa: E402
 from reproduction.fem.axisymmetric.analysis import bifurcated, departure  # noqa: E402
 from reproduction.fem.axisymmetric.problem import ramp  # noqa: E402
-from reproduction.paper import KOITER_DELTAS, postbuckling_scene  # noqa: E402
+from reproduction.paper import KOITER_A_MAX, KOITER_DELTAS, postbuckling_scene  # noqa: E402
 from reproduction.store import Store  # noqa: E402
 from reproduction.studies import postbuckling as pb
 
 pytestmark = pytest.mark.fem
 A_STOP = 0.12
+#: The one case whose branches are computed side by side (`postbuckling.compute_runs`' worker processes); the others
+#: run in the test's process: under `make test` both cores already run tests, and a worker process only adds its
+#: start-up (the libraries and the forms: about 2 s of CPU each on the coarse mesh).
+SIDE_BY_SIDE = (1.0, "compression", "both")
 
 
 @pytest.fixture(scope="module")
@@ -42,12 +46,19 @@ def store(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def runs(store):
-    """runs(te, side, signs="both", **postbuckling changes) -> (scene, critical, [BranchRun])."""
-    def get(te, side="compression", signs="both", A_max=A_STOP, **changes):
-        scene = postbuckling_scene(te, side, signs=signs, A_max=A_max, **changes)
+    """runs(te, side, signs="both", at_fold=False, **postbuckling changes) -> (scene, critical, [BranchRun])."""
+    def get(te, side="compression", signs="both", A_max=A_STOP, at_fold=False, **changes):
+        workers = 2 if (te, side, signs) == SIDE_BY_SIDE else 1
+        scene = postbuckling_scene(te, side, signs=signs, A_max=A_max, **{"workers": workers, **changes})
         critical = pipeline.critical_of(scene, side, store)
-        return scene, critical, pb.branch_runs(scene, side, critical, store, quiet=True)
+        return scene, critical, pb.branch_runs(scene, side, critical, store, quiet=True, at_fold=at_fold)
     return get
+
+
+def limit_point_runs(runs, te, sign, deltas):
+    """The imperfect runs of t^e for these |delta A| on one side, each followed only to its first limit point
+    (all that Koiter's law reads of it; on the coarse mesh the folds of t^e = 0.9's -KOITER_DELTAS are at A < 0.006)."""
+    return [runs(te, signs=sign, A_max=KOITER_A_MAX, delta_A=d, at_fold=True)[2][0] for d in deltas]
 
 
 def by_sign(found):
@@ -94,8 +105,7 @@ def test_even_mode_bifurcation_is_transcritical(runs):
     assert offsets[0] == pytest.approx(0.0070, abs=5e-4) and offsets[1] == pytest.approx(-0.0079, abs=5e-4)
     # -delta A turns at once, at an imperfect limit point that moves like delta A^(1/2) (Koiter): fitted to
     # the limit points of five runs, the threshold of the model without imperfection matches the impedance one
-    koiter = [runs(0.9, signs="-", A_max=0.02, delta_A=d)[2][0] for d in KOITER_DELTAS]
-    study = analysis.koiter_fit(koiter, "transcritical")
+    study = analysis.koiter_fit(limit_point_runs(runs, 0.9, "-", KOITER_DELTAS), "transcritical")
     fit = study["fit"]
     assert fit.residual < 1e-4
     assert fit.P_c == pytest.approx(critical["P"], rel=5e-3)
@@ -123,7 +133,7 @@ def test_normal_form_of_the_odd_pitchfork_predicts_its_branches_and_imperfection
                                    rcond=None)
         assert coef[1] == pytest.approx(kappa, rel=0.1)
     deltas = np.array([3e-6, 1e-5, 3e-5])
-    folds = np.array([analysis.limit_point(runs(1.0, signs="+", A_max=0.02, delta_A=d)[2][0].result) for d in deltas])
+    folds = np.array([analysis.limit_point(run.result) for run in limit_point_runs(runs, 1.0, "+", deltas)])
     rise = folds - law["P"]  # subcritical: the limit points come before the threshold
     assert np.all(rise > 0)
     assert np.polyfit(np.log(deltas), np.log(rise), 1)[0] == pytest.approx(2 / 3, abs=0.02)
@@ -144,7 +154,7 @@ def test_normal_form_of_the_even_mode_predicts_its_slope_and_koiter_law(runs, st
     X = np.column_stack([np.ones(near.sum()), 1 / np.abs(A[near]), A[near], A[near] ** 2])
     coef, *_ = np.linalg.lstsq(X, P[near], rcond=None)
     assert coef[2] == pytest.approx(law["normal_form"]["slope_dp_dA"], rel=0.1)
-    koiter = [runs(0.9, signs="-", A_max=0.02, delta_A=d)[2][0] for d in KOITER_DELTAS]
+    koiter = limit_point_runs(runs, 0.9, "-", KOITER_DELTAS)
     assert analysis.koiter_fit(koiter, "transcritical")["fit"].C == pytest.approx(law["C"], rel=0.1)
 
 

@@ -200,10 +200,26 @@ class ControlledProblem:
     def observables(self, x, p) -> dict:
         w, s = self.split(x)
         self._at(p)
-        out = self.base.observables(w, s)
+        if self.base.inertia and not self.base.holds:
+            # n_unstable from the LDL^T inertia of the tangent the corrector left factorised (the count below
+            # needs it too), not from a SLEPc solve: this problem steps without the base's eigenvalues
+            out = uncounted(self.base, self.freed).observables(w, s)
+            self.base.solver_at(w, s)
+            out["n_unstable"] = self.base.unstable_from_factorisation()
+        else:
+            out = self.base.observables(w, s)
         out[self.parameter] = float(p if self.step is None else self.held_value)
         out[f"n_unstable_{self.control}"] = controls.unstable_count(self.base, w, s, (self.control,), self.reservoir)
         return out
+
+
+def uncounted(problem, parameter: str):
+    """`problem` with the load `parameter` (its model, solvers and caches shared: `with_parameter`) recording no
+    unstable counts, for a ramp or a state's shape that no one reads them from (with no eigenvalue tracked each
+    n_unstable is a SLEPc solve)."""
+    out = problem.with_parameter(parameter)
+    out.inertia, out.holds = False, ()
+    return out
 
 
 def holding(base, control: str, value: float, step: str, reservoir: float = 0.0, quiet: bool = True):

@@ -48,8 +48,8 @@ from mpi4py import MPI
 from reproduction import continuation
 from reproduction.errors import ConvergenceError, InputError
 from reproduction.fem.axisymmetric import normal_form
-from reproduction.fem.axisymmetric.controlled import ControlledProblem, holding
-from reproduction.fem.axisymmetric.problem import BalloonProblem, model_for, ramp
+from reproduction.fem.axisymmetric.controlled import ControlledProblem, holding, uncounted
+from reproduction.fem.axisymmetric.problem import BalloonProblem, model_for, natural_to
 from reproduction.fem.fields import write_states
 from reproduction.fem.steps import arclength_settings, direction_of
 from reproduction.log import get
@@ -213,9 +213,9 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
     problem = BalloonProblem(model, other if controlled else load, track=0, nev=f.nev)
     log(f"detect: {model.n_dofs} DOFs, mesh {f.mesh if mesh is None else mesh}, set up in "
         f"{time.perf_counter() - start:.1f} s")
-    # the fixed load first, at zero of the stepped one
+    # the fixed load first, at zero of the stepped one (the ramp's states are not the path's: no counts there)
     if fixed != 0.0 and not held_control:
-        ramp(problem, other, fixed)
+        natural_to(uncounted(problem, other), fixed, other)
     if controlled:   # the freed load joins the unknowns; the path starts at the state reached
         problem = ControlledProblem(problem, load, ld.reservoir)
     elif held_control:  # a held charge or gas amount, reached at zero of the stepped load, then P̄ or V̄ stepped

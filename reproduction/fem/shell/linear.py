@@ -25,7 +25,11 @@ from reproduction.errors import ConvergenceError, InputError
 from reproduction.fem.newton import mumps_ldlt
 from reproduction.scene import LINEAR_SOLVERS
 
-REFRESH_ITERATIONS = 8  # GMRES iterations with stale factors beyond which the next tangent is refactorised
+#: GMRES iterations with stale factors beyond which the next tangent is refactorised: on the coarse mesh (27 102
+#: DOFs, one rank) an iteration with the old factors costs about 0.03 s and a factorisation 4-7 s, so a step's
+#: few solves at 10-30 iterations each are cheaper than refactorising (the DE monolayer's detection: 3
+#: factorisations instead of 7 with 8 here, the same crossing to 1e-14)
+REFRESH_ITERATIONS = 30
 LINEAR_RTOL = 1e-10  # of the Krylov solves inside Newton (quadratic convergence needs an accurate step)
 #: the iterative solver's: Newton's residuals fall to 1e-9 from about 1e-3, so a step to 1e-8 of it keeps the
 #: convergence quadratic to there (inexact Newton) at half the Krylov iterations of 1e-10

@@ -10,7 +10,7 @@ import numpy as np
 
 from reproduction import paper, pipeline
 from reproduction.paper.claims.common import Outcome, claim, first_bifurcation, mode_root, traced
-from reproduction.physics import thresholds
+from reproduction.physics import controls, thresholds
 
 
 def _bilayer(te, P, reading="passive-coating"):
@@ -38,6 +38,14 @@ def _snap_voltage_coating(ctx):
     return Outcome(", ".join(f"t^e={te}: V̄={v:.4f}" for te, v in V.items()), V[0.85] > V[0.95] > V[1.0])
 
 
+def _limit_points(scene) -> dict:
+    """{"limit_points": ...} of `pipeline.limit_points_answer` without the snap targets, which no reader of this
+    grid needs (each a root search past the next limit point, as long as the limit points themselves)."""
+    ld = scene.loading
+    return {"limit_points": controls.limit_points(ld, scene.geometry, scene.material, ld.lambda_range,
+                                                  scene.numerics.quadrature_points)}
+
+
 @claim("fig7-snap-always", "Fig. 7 / Sec. 4.2.3", "the snap-through instability always exists in bi-layered balloons, "
        "which is independent of the thickness of the elastic layer", "a voltage maximum for every t^e",
        "a maximum of V̄(λ_i) for t^e = 0.85, 0.86, ... 1 and log10(μ^e/μ^d) = -1 ... 1 (Fig. 7's ranges), "
@@ -51,7 +59,7 @@ def _snap_always(ctx):
             for te in tes:
                 scene = paper.voltage_controlled_bilayer(float(te), P, "passive-coating", 10.0 ** log_mu)
                 peaks = [p for p in ctx.memo("limit-points", scene.part("geometry", "material", "loading"),
-                                             lambda s=scene: pipeline.limit_points_answer(s))["limit_points"]
+                                             lambda s=scene: _limit_points(s))["limit_points"]
                          if p["kind"] == "maximum"]
                 count += 1
                 if peaks:
