@@ -1,6 +1,7 @@
 """benchmarks/waits.py: the wall time of two xdist workers from per-test durations (docs/benchmarks.md)."""
 
 import csv
+from pathlib import Path
 
 import pytest
 
@@ -48,3 +49,15 @@ def test_the_command_writes_a_row_per_measure_with_its_setting_and_ratio(tmp_pat
     rows = list(csv.DictReader(line for line in out.read_text().splitlines() if not line.startswith("#")))
     assert [row["measure"] for row in rows] == [f"make archive (empty store): {m} (s)" for m in ("CPU", "wall")]
     assert [float(row["ratio"]) for row in rows] == [2.0, 4.0] and all(row["setting"].endswith("here") for row in rows)
+
+
+def test_the_documented_table_is_the_csv():
+    """docs/benchmarks.md's table of values shows each row of docs/data/waits.csv, and no other."""
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "docs" / "data" / "waits.csv").read_text()
+    rows = list(csv.DictReader(line for line in text.splitlines() if not line.startswith("#")))
+    table = [line for line in (root / "docs" / "benchmarks.md").read_text().splitlines()
+             if line.startswith("| ") and not line.startswith("| measure")]
+    assert rows and len(table) == len(rows)
+    for row in rows:
+        assert f"| {row['measure']} | {row['before']} | {row['after']} | {row['ratio']} |" in table, row["measure"]

@@ -28,12 +28,17 @@ def test_an_import_interrupted_in_a_library_is_an_interrupt_and_a_missing_one_an
         raise ImportError("initialization failed")
 
     monkeypatch.setattr(importlib, "import_module", interrupted)
-    with pytest.raises(KeyboardInterrupt):
-        try:
-            flags.load_fem("petsc4py.PETSc", "detect")
-        except ImportError:
-            pytest.fail("the ImportError of an interrupted import was not turned into an interrupt")
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    # Python's handler, as in a terminal (a suite run as a background job inherits SIGINT ignored)
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            try:
+                flags.load_fem("petsc4py.PETSc", "detect")
+            except ImportError:
+                pytest.fail("the ImportError of an interrupted import was not turned into an interrupt")
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, inherited)
 
     def missing(name):
         raise ImportError("No module named 'dolfinx'")
