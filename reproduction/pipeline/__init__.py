@@ -147,15 +147,16 @@ def stepped_at_zero_note(scene: Scene) -> str:
             "another value")
 
 
-def limit_points_answer(scene: Scene) -> dict:
+def limit_points_answer(scene: Scene, snap: bool = True) -> dict:
     """The limit points of the loading curve, of the stepped load along λ_i at the held one (`controls.limit_points`:
-    P̄ at fixed V̄, V̄ at fixed P̄, ...; the snap-through), and the snap from the first maximum; with a
-    breakdown field, the failure of each side's path."""
+    P̄ at fixed V̄, V̄ at fixed P̄, ...; the snap-through), and the snap from the first maximum (`snap`: a root
+    search past the next limit point, as dear as the limit points; False for a reader of the limit points alone);
+    with a breakdown field, the failure of each side's path."""
     g, mat, ld, q = scene.geometry, scene.material, scene.loading, scene.numerics.quadrature_points
     points = controls.limit_points(ld, g, mat, ld.lambda_range, q)
     out = {"control": ld.control, "limit_points": points}
     first_max = next((p for p in points if p["kind"] == "maximum"), None)
-    if first_max is not None:
+    if snap and first_max is not None:
         out["snap"] = snap_target_answer(scene, first_max)
     if not points:
         lo, hi = stretch_window(scene)

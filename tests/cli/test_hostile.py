@@ -23,7 +23,7 @@ from reproduction.cli import main
 from reproduction.continuation.branch import Branch
 from reproduction.errors import InputError
 from reproduction.scene import Geometry, Loading, Material, Scene, StabilitySettings
-from tests.cli.test_interrupts import interrupt_when_loaded
+from tests.cli.test_interrupts import interrupt_when_loaded, sigint_default
 
 ROOT = Path(__file__).resolve().parents[2]
 BAD = [
@@ -302,7 +302,7 @@ def _figure_run(tmp_path, *names):
     # it, the child would inherit that, and Python installs no KeyboardInterrupt for an ignored signal
     return subprocess.Popen([sys.executable, "-m", "figures", *names], cwd=ROOT, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                            preexec_fn=sigint_default)
 
 
 def _descendants_alive(marker: str) -> list[int]:

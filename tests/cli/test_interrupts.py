@@ -48,11 +48,17 @@ def test_an_import_interrupted_in_a_library_is_an_interrupt_and_a_missing_one_an
         flags.load_fem("dolfinx", "detect")
 
 
+def sigint_default() -> None:
+    """SIGINT at its default, as under a terminal (`preexec_fn` of a child: a suite run as a background job inherits
+    it ignored, and Python then installs no KeyboardInterrupt)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def interrupt_when_loaded(command: list[str], library: str, delay: float = 0.0) -> tuple[int, str]:
     """Run `command` (with SIGINT at its default, whatever this process inherited), send SIGINT `delay` s after
     `library` appears in its memory map (the moment that library loads), and return (exit code, stderr)."""
     process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                               preexec_fn=sigint_default)
     deadline = time.monotonic() + 120.0
     try:
         while process.poll() is None and time.monotonic() < deadline:

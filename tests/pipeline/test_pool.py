@@ -2,7 +2,6 @@
 left, jobs after their needs, no worker left behind after Ctrl-C."""
 
 import os
-import signal
 import subprocess
 import sys
 import threading
@@ -13,6 +12,7 @@ import pytest
 
 from reproduction import pool
 from reproduction.errors import InputError
+from tests.cli.test_interrupts import sigint_default
 
 
 def square(x):
@@ -104,9 +104,8 @@ def test_ctrl_c_stops_the_workers_at_once(tmp_path, start):
     script = ("import sys; sys.path.insert(0, %r); from reproduction import pool; from tests.pipeline.test_pool import "
               "long_job; pool.forking = lambda: %r; pool.parallel_map(long_job, [(60.0, %r)] * 2, 2, 'demo', "
               "quiet=True)" % (os.getcwd(), start == "fork", str(tmp_path / "pids")))
-    # SIGINT at its default in the child, as in a terminal (a suite run as a background job inherits it ignored)
     parent = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True,
-                              preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+                              preexec_fn=sigint_default)
     wait_until_started(tmp_path / "pids", 2)
     children = subprocess.run(["pgrep", "-P", str(parent.pid)], capture_output=True, text=True).stdout.split()
     assert len(children) == 2

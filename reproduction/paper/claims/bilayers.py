@@ -10,7 +10,7 @@ import numpy as np
 
 from reproduction import paper, pipeline
 from reproduction.paper.claims.common import Outcome, claim, first_bifurcation, mode_root, traced
-from reproduction.physics import controls, thresholds
+from reproduction.physics import thresholds
 
 
 def _bilayer(te, P, reading="passive-coating"):
@@ -23,7 +23,8 @@ def _bilayer(te, P, reading="passive-coating"):
 def _snap_voltage_falls(ctx):
     rows, holds = [], True
     for te in paper.FIG7_BALLOONS.values():
-        V0, V6 = (pipeline.limit_points_answer(_bilayer(te, P))["limit_points"][0]["V"] for P in paper.FIG7_PRESSURES)
+        V0, V6 = (pipeline.limit_points_answer(_bilayer(te, P), snap=False)["limit_points"][0]["V"]
+                  for P in paper.FIG7_PRESSURES)
         rows.append(f"t^e={te}: {V0:.4f} -> {V6:.4f}")
         holds &= V6 < V0
     return Outcome("; ".join(rows), holds)
@@ -33,17 +34,9 @@ def _snap_voltage_falls(ctx):
        "a larger voltage is required to activate the snap-through in balloons with a thick elastic layer",
        "V_snap(0.85) > V_snap(0.95) > V_snap(1)", "ordering at P̄ = 0, μ^e/μ^d = 10")
 def _snap_voltage_coating(ctx):
-    V = {te: pipeline.limit_points_answer(_bilayer(te, 0.0))["limit_points"][0]["V"]
+    V = {te: pipeline.limit_points_answer(_bilayer(te, 0.0), snap=False)["limit_points"][0]["V"]
          for te in paper.FIG7_BALLOONS.values()}
     return Outcome(", ".join(f"t^e={te}: V̄={v:.4f}" for te, v in V.items()), V[0.85] > V[0.95] > V[1.0])
-
-
-def _limit_points(scene) -> dict:
-    """{"limit_points": ...} of `pipeline.limit_points_answer` without the snap targets, which no reader of this
-    grid needs (each a root search past the next limit point, as long as the limit points themselves)."""
-    ld = scene.loading
-    return {"limit_points": controls.limit_points(ld, scene.geometry, scene.material, ld.lambda_range,
-                                                  scene.numerics.quadrature_points)}
 
 
 @claim("fig7-snap-always", "Fig. 7 / Sec. 4.2.3", "the snap-through instability always exists in bi-layered balloons, "
@@ -58,9 +51,9 @@ def _snap_always(ctx):
         for log_mu in paper.FIG7_LOG_MU:
             for te in tes:
                 scene = paper.voltage_controlled_bilayer(float(te), P, "passive-coating", 10.0 ** log_mu)
-                peaks = [p for p in ctx.memo("limit-points", scene.part("geometry", "material", "loading"),
-                                             lambda s=scene: _limit_points(s))["limit_points"]
-                         if p["kind"] == "maximum"]
+                answer = ctx.memo("limit-points", scene.part("geometry", "material", "loading"),
+                                  lambda s=scene: pipeline.limit_points_answer(s, snap=False))
+                peaks = [p for p in answer["limit_points"] if p["kind"] == "maximum"]
                 count += 1
                 if peaks:
                     V_range = [min(V_range[0], peaks[0]["V"]), max(V_range[1], peaks[0]["V"])]
@@ -73,7 +66,7 @@ def _snap_always(ctx):
 def _necking_on_voltage_path(ctx, te, P, reading):
     """(the first m = 1 root, the voltage maximum) along the voltage-controlled path of Fig. 7."""
     scene = _bilayer(te, P, reading)
-    return mode_root(ctx, scene, "extension", 1), pipeline.limit_points_answer(scene)["limit_points"][0]
+    return mode_root(ctx, scene, "extension", 1), pipeline.limit_points_answer(scene, snap=False)["limit_points"][0]
 
 
 @claim("fig7-necking-te1-at-snap", "Fig. 7 / Sec. 4.2.3", "for t^e = 1 (balloon A) necking occurs with the "
@@ -268,7 +261,7 @@ def _survives(ctx, reading):
         for te in (0.95, 0.85):
             scene = _bilayer(te, P, reading)
             first = ctx.stability(scene, "extension")["critical"]
-            snap = pipeline.limit_points_answer(scene)["limit_points"][0]
+            snap = pipeline.limit_points_answer(scene, snap=False)["limit_points"][0]
             rows.append(f"P̄={P}, t^e={te}: " + ("none" if first is None else
                         f"m={first['m']} at λ_i={first['lambda_i']:.4f}, V̄={first['V']:.4f}")
                         + f" (snap {snap['lambda_i']:.4f})")

@@ -18,7 +18,7 @@ def _switch(curves: dict, from_m: int, to_m: int) -> dict:
        "the critical internal pressure for triggering the snap-through of a thin balloon is smaller than "
        "that of a thick balloon", "P_snap(0.9) < P_snap(0.6) < P_snap(0.4)", "ordering")
 def _snap_order(ctx):
-    peaks = {te: pipeline.limit_points_answer(paper.elastic_monolayer(te))["limit_points"][0]
+    peaks = {te: pipeline.limit_points_answer(paper.elastic_monolayer(te), snap=False)["limit_points"][0]
              for te in paper.FIG3_WALLS}
     text = ", ".join(f"t^e={te}: P̄={p['P']:.4f} at λ_i={p['lambda_i']:.4f}" for te, p in peaks.items())
     return Outcome(text, peaks[0.9]["P"] < peaks[0.6]["P"] < peaks[0.4]["P"])
@@ -32,7 +32,7 @@ def _gent_lock(ctx):
     rows, holds = [], True
     for te in paper.FIG3_WALLS:
         scene = paper.elastic_monolayer(te)
-        points = pipeline.limit_points_answer(scene)["limit_points"]
+        points = pipeline.limit_points_answer(scene, snap=False)["limit_points"]
         peak, dip = points[0], points[1]
         _, lock = radial.stretch_range(scene.geometry, scene.material)
         lam = np.linspace(dip["lambda_i"], dip["lambda_i"] + 0.999 * (lock - dip["lambda_i"]), 400)[1:]
