@@ -31,7 +31,7 @@ from mpi4py import MPI
 from reproduction.errors import InputError
 from reproduction.fem.axisymmetric import controls
 from reproduction.fem.axisymmetric.controls import VOLUME_UNIT
-from reproduction.fem.axisymmetric.problem import natural_to
+from reproduction.fem.axisymmetric.problem import natural_to, uncounted
 
 #: control -> the name of its parameter (the load it frees: `controls.FREED`)
 PARAMETER = {"Q": "Q", "gas": "gas_amount", "volume": "volume"}
@@ -211,15 +211,6 @@ class ControlledProblem:
         out[self.parameter] = float(p if self.step is None else self.held_value)
         out[f"n_unstable_{self.control}"] = controls.unstable_count(self.base, w, s, (self.control,), self.reservoir)
         return out
-
-
-def uncounted(problem, parameter: str):
-    """`problem` with the load `parameter` (its model, solvers and caches shared: `with_parameter`) recording no
-    unstable counts, for a ramp or a state's shape that no one reads them from (with no eigenvalue tracked each
-    n_unstable is a SLEPc solve)."""
-    out = problem.with_parameter(parameter)
-    out.inertia, out.holds = False, ()
-    return out
 
 
 def holding(base, control: str, value: float, step: str, reservoir: float = 0.0, quiet: bool = True):

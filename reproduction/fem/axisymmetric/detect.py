@@ -48,8 +48,8 @@ from mpi4py import MPI
 from reproduction import continuation
 from reproduction.errors import ConvergenceError, InputError
 from reproduction.fem.axisymmetric import normal_form
-from reproduction.fem.axisymmetric.controlled import ControlledProblem, holding, uncounted
-from reproduction.fem.axisymmetric.problem import BalloonProblem, model_for, natural_to
+from reproduction.fem.axisymmetric.controlled import ControlledProblem, holding
+from reproduction.fem.axisymmetric.problem import BalloonProblem, model_for, ramp
 from reproduction.fem.fields import write_states
 from reproduction.fem.steps import arclength_settings, direction_of
 from reproduction.log import get
@@ -215,7 +215,7 @@ def fundamental(scene, side: str, log, comm=MPI.COMM_WORLD, mesh=None, quiet: bo
         f"{time.perf_counter() - start:.1f} s")
     # the fixed load first, at zero of the stepped one (the ramp's states are not the path's: no counts there)
     if fixed != 0.0 and not held_control:
-        natural_to(uncounted(problem, other), fixed, other)
+        ramp(problem, other, fixed)
     if controlled:   # the freed load joins the unknowns; the path starts at the state reached
         problem = ControlledProblem(problem, load, ld.reservoir)
     elif held_control:  # a held charge or gas amount, reached at zero of the stepped load, then P̄ or V̄ stepped

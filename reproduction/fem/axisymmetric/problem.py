@@ -27,7 +27,8 @@ held by the model's pin); the parameter p is one load, P̄ or V̄, the other hel
   each eigenvector (`spectrum`).
 
 `model_for(scene)` builds the model a scene describes and `ramp` brings one load to its value by natural
-continuation (the fixed load of a path, before the path itself is followed).
+continuation (the fixed load of a path, before the path itself is followed), counting nothing on the way
+(`uncounted`).
 """
 
 from __future__ import annotations
@@ -417,10 +418,20 @@ class BalloonProblem:
         return self._matrix_block(self.M, Y)
 
 
+def uncounted(problem: BalloonProblem, parameter: str) -> BalloonProblem:
+    """`problem` with the load `parameter` (its model, solvers and caches shared: `with_parameter`) recording no
+    eigenvalues and no unstable counts, for a ramp or a state's shape that no one reads them from (each would be
+    a SLEPc solve or an inverse subspace iteration per point)."""
+    out = problem.with_parameter(parameter)
+    out.track, out.inertia, out.holds = 0, False, ()
+    return out
+
+
 def ramp(problem: BalloonProblem, load: str, target: float, quiet: bool = True) -> np.ndarray:
     """The state with the load `load` ("P" or "V") brought from its current value to `target`, the other held
-    (`natural_to`).  The problem is left at that state with its own parameter unchanged."""
-    return natural_to(problem.with_parameter(load), target, load, quiet)
+    (`natural_to`; its points are not kept, so nothing is counted there).  The problem is left at that state with
+    its own parameter unchanged."""
+    return natural_to(uncounted(problem, load), target, load, quiet)
 
 
 def natural_to(problem, target: float, name: str, quiet: bool = True) -> np.ndarray:
