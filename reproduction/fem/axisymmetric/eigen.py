@@ -121,7 +121,7 @@ class RitzPairs:
 
 
 def inverse_subspace(V: np.ndarray, mass, rayleigh, solve, deflate, dot, track: int, tol: float = 1e-8,
-                     floor: float = 1e-2, max_iterations: int = 8) -> RitzPairs:
+                     floor: float = 1e-2, max_iterations: int = 8, rounding=None) -> RitzPairs:
     """The eigenpairs K z = theta M z nearest zero, by inverse subspace iteration from the columns of V (the
     previous point's vectors: along a branch they change little, so one or two iterations suffice).
 
@@ -130,9 +130,13 @@ def inverse_subspace(V: np.ndarray, mass, rayleigh, solve, deflate, dot, track: 
     all ranks), then Rayleigh-Ritz with the assembled K (`rayleigh(Y)` = Y^T K Y): theta = its
     eigenvalues.  The Ritz
     values approach the eigenvalues from the subspace's side, with errors squared of the vectors'.  Converged
-    when the `track` values nearest zero move by less than tol max(|theta|, floor) in one iteration, or when
-    what is left of their change, extrapolated from the last two changes (linear convergence at a rate below
-    1/2), is below that bound.
+    when the values read (the `track` lowest, and the `track` nearest zero) move by less than
+    tol max(|theta|, floor) in one iteration, or when what is left of their change, extrapolated from the last
+    two changes (linear convergence at a rate below 1/2), is below that bound, or, with `rounding` (columns ->
+    a bound on the rounding error of each column's Rayleigh quotient), when their change no longer falls (at
+    least half the change before) and is below that bound: the values are then as settled as the arithmetic
+    resolves (for the stiff tangent of a nearly incompressible wall about 1e-8 on the paper mesh, above
+    tol max(|theta|, floor) for the eigenvalues near zero).
     `mass(Y)` = M Y.  Columns are owned entries (MPI: the reductions are in `dot`)."""
     theta_old, change_old, MV = None, None, mass(V)
     for it in range(1, max_iterations + 1):
@@ -148,14 +152,19 @@ def inverse_subspace(V: np.ndarray, mass, rayleigh, solve, deflate, dot, track: 
         A = rayleigh(Y)
         theta, W = np.linalg.eigh((A + A.T) / 2)
         V, MV = Y @ W, MY @ W
-        near = np.sort(np.argsort(np.abs(theta))[:track])
+        near = np.union1d(np.argsort(np.abs(theta))[:track], np.arange(min(track, len(theta))))
         if theta_old is not None:
             change = np.abs(theta[near] - theta_old[near])
             bound = tol * np.maximum(np.abs(theta[near]), floor)
+            if change_old is not None and len(change_old) != len(change):
+                change_old = None  # another value came nearest zero: no rate yet
             # linear convergence at the rate q = change / the change before: what is left is q / (1 - q) change
             rate = change / np.maximum(change_old, 1e-300) if change_old is not None else np.ones_like(change)
             left = np.where(rate < 0.5, change * rate / (1 - np.minimum(rate, 0.5)), np.inf)
-            if np.all((change <= bound) | (left <= bound)):
+            settled = (change <= bound) | (left <= bound)
+            if not np.all(settled) and rounding is not None and change_old is not None:
+                settled |= (rate >= 0.5) & (change <= rounding(V[:, near]))
+            if np.all(settled):
                 return RitzPairs(theta, V, it, True)
             change_old = change
         theta_old = theta

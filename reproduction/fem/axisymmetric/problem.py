@@ -359,11 +359,26 @@ class BalloonProblem:
         def deflate(Y):
             return Y - np.outer(self._translation, dot(mt[:, None], Y)[0] / tmt)
 
+        def pinned(Y):
+            return Y - np.outer(self._translation, self._pin_values(Y))  # Z_pin = 0: K_pinned Z = K Z off the pin
+
         def rayleigh(Y):
-            Z = Y - np.outer(self._translation, self._pin_values(Y))  # Z_pin = 0: K_pinned Z = K Z off the pin
+            Z = pinned(Y)
             return dot(Z, self._matrix_block(self.newton.A, Z))
 
-        ritz = inverse_subspace(last[4], self._mass_block, rayleigh, solve, deflate, dot, self.track)
+        def rounding(Y):
+            # eps |z|^T |K| |z| for each column z: the rounding error of z^T K z, each product rounded once
+            Z = np.abs(pinned(Y))
+            absolute = self.newton.A.duplicate(copy=True)
+            rows, cols, values = absolute.getValuesCSR()
+            absolute.setValuesCSR(rows, cols, np.abs(values))
+            absolute.assemble()
+            bound = np.finfo(float).eps * np.diag(dot(Z, self._matrix_block(absolute, Z)))
+            absolute.destroy()
+            return bound
+
+        ritz = inverse_subspace(last[4], self._mass_block, rayleigh, solve, deflate, dot, self.track,
+                                rounding=rounding)
         self.counts["ritz"] += 1
         self.seconds["ritz"] += time.perf_counter() - start
         if not ritz.converged or len(ritz.values) != last[4].shape[1]:
