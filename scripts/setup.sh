@@ -28,4 +28,19 @@ if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
     .venv/bin/python -m pip install -q --disable-pip-version-check -e ".[test]"
     touch "$stamp"
 fi
+# An optimised BLAS and LAPACK (single-threaded; Debian's alternatives then serve it to every program in place of
+# the reference BLAS): the 3D model's factorisations and eigen-solves take about 1.5 times less. Optional: without
+# it everything runs, slower.
+OPTIONAL_PACKAGES="libopenblas0-serial"
+for p in $OPTIONAL_PACKAGES; do
+    tried=.venv/.tried-$p  # one attempt: a machine without apt access does not retry at every run
+    if [ ! -f "$tried" ] && ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+        echo "setup: installing the optional Debian package $p"
+        SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo -n"
+        { $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "$p"; } \
+            >/dev/null 2>&1 || echo "setup: $p could not be installed (no apt access): the reference BLAS stays"
+        touch "$tried"
+    fi
+done
+
 .venv/bin/python -c "import reproduction, dolfinx; print('setup: ok (dolfinx', dolfinx.__version__ + ')')"

@@ -21,7 +21,7 @@ pytestmark = pytest.mark.fem
 
 from reproduction import continuation  # noqa: E402
 from reproduction.errors import InputError  # noqa: E402
-from reproduction.fem.axisymmetric import controls  # noqa: E402
+from reproduction.fem.axisymmetric import controls, normal_form  # noqa: E402
 from reproduction.fem.axisymmetric.mesh import Density  # noqa: E402
 from reproduction.fem.axisymmetric.model import BalloonModel, ModelOptions  # noqa: E402
 from reproduction.fem.axisymmetric.problem import BalloonProblem, ramp  # noqa: E402
@@ -198,6 +198,8 @@ def test_normal_forms_under_volume_and_gas_control_predict_the_necked_branch(nec
         assert event["lambda_i"] == pytest.approx(found["P"]["lambda_i"], abs=1e-6)
         form = event["normal_form"]
         assert form["second_order_residual"] < 1e-4 and abs(form["a3"]) < 1e-6 * abs(form["b4"])
+        # odd: a3 is the cancellation of the mesh's halves (measured 1e-8 to 1.4e-6 of its cells' magnitudes)
+        assert abs(form["a3"]) < normal_form.CANCELLATION * form["a3_cells"]
         kappa = form["curvature_d2p_dA2"] / 2
         for branch in branches:
             A, y = np.abs(branch.column("A")), loads[control](branch)

@@ -148,6 +148,8 @@ def test_normal_form_of_the_even_mode_predicts_its_slope_and_koiter_law(runs, st
     scene, critical, found = runs(0.9)
     law = pb.normal_form(scene, "compression", critical, store)
     assert law["kind"] == "transcritical" and law["m"] == 4 and law["exponent"] == 0.5
+    form = law["normal_form"]
+    assert abs(form["a3"]) > 0.1 * form["a3_cells"]  # no cancellation (measured 0.51 of the cells' magnitudes)
     A = np.concatenate([run.result.branch.column("A_signed") for run in found])
     P = np.concatenate([run.result.branch.column("P") for run in found])
     near = (np.abs(A) >= 0.005) & (np.abs(A) <= 0.03)

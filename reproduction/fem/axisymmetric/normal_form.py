@@ -16,8 +16,10 @@ Its equilibria dΠ_red/da = 0 are the bifurcated branch: p - p_c = -a3/(2 c2) a 
 vanishes, -b4/(6 c2) a^2 (a pitchfork).  The energy is a UFL form: its third and fourth derivatives along phi are
 assembled scalars, g an assembled vector, the two solves use the Newton factorisation of K at the critical state,
 and dD2Π/dp is a central difference, exact because Π is linear in P̄ and quadratic in V̄.  For an odd mode the
-mirror symmetry of the mesh makes a3 vanish to rounding; `bifurcation_kind` calls the point transcritical only where the
-cubic term outweighs the quartic one at amplitudes above `AMPLITUDE_RESOLUTION`, and a pitchfork subcritical when its
+mirror symmetry of the mesh makes a3 vanish: its cells' contributions cancel, to the accuracy of phi and of the
+state (`a3_cells`, the sum of their magnitudes, is the scale); `bifurcation_kind` calls the point transcritical
+only where the cubic term outweighs the quartic one at amplitudes above `AMPLITUDE_RESOLUTION` and a3 is not
+such a cancellation (`CANCELLATION`), and a pitchfork subcritical when its
 branch bends back to the loads the path has passed.  Along a path that steps a charge, a gas amount or a volume
 (`controlled.ControlledProblem`) the same coefficients come from the bordered system of the control
 (`koiter`; docs/incremental.md §10), and p is the control's parameter.
@@ -25,6 +27,7 @@ branch bends back to the loads the path has passed.  Along a path that steps a c
 
 from __future__ import annotations
 
+import dolfinx.fem.petsc
 import numpy as np
 import ufl
 from dolfinx import fem
@@ -37,6 +40,11 @@ from reproduction.fem.newton import NewtonSolver
 #: Below this amplitude (in R_o; phi has max |u_R| = 1) a cubic term is not resolved: a bifurcation whose cubic
 #: term matters only below it is a pitchfork (a tenth of the paper's imperfection delta A = 1e-5).
 AMPLITUDE_RESOLUTION = 1e-6
+#: a3 is zero where it is less than this share of the sum of its cells' magnitudes: for an odd mode the halves of the
+#: mirror-symmetric mesh cancel to the accuracy of phi and of the state (measured 1e-11 to 1.4e-6 of that sum, coarse
+#: and default meshes, the Newton and the bordered solves, two BLAS libraries), for the even m = 4 near miss of
+#: t^e = 0.9 not at all (0.51)
+CANCELLATION = 1e-3
 BIFURCATION_KINDS = ("transcritical", "pitchfork-subcritical", "pitchfork-supercritical")
 
 
@@ -52,11 +60,22 @@ class NormalForm:
         d2 = ufl.derivative(d1, w, self.phi)
         d3 = ufl.derivative(d2, w, self.phi)
         d4 = ufl.derivative(d3, w, self.phi)
+        # D3Π[phi, phi, phi] cell by cell (a DG0 test function on each integrand): how much a3 is a cancellation
+        cell = ufl.TestFunction(compat.function_space(model.msh, compat.scalar_element(model.msh, 0, "DG")))
+        d3_cells = ufl.Form([part.reconstruct(integrand=part.integrand() * cell) for part in d3.integrals()])
         self.forms = {"d2": compat.form(d2), "d3": compat.form(d3), "d4": compat.form(d4),
-                      "g": compat.form(ufl.derivative(d2, w, v))}
+                      "g": compat.form(ufl.derivative(d2, w, v)), "d3_cells": compat.form(d3_cells)}
 
     def scalar(self, name: str) -> float:
         return self.model.comm.allreduce(fem.assemble_scalar(self.forms[name]), op=MPI.SUM)
+
+    def cancellation(self) -> float:
+        """The sum over the cells of |D3Π[phi, phi, phi]| of each: the scale against which a3, their sum, is
+        zero (for an odd mode the two halves of the mirror-symmetric mesh cancel, to the accuracy of phi and of
+        the state)."""
+        cells = NewtonSolver.assemble_vector(self.forms["d3_cells"],
+                                             dolfinx.fem.petsc.create_vector(self.forms["d3_cells"]))
+        return self.model.comm.allreduce(float(np.sum(np.abs(cells.getArray()))), op=MPI.SUM)
 
     def vector(self, name: str, out) -> np.ndarray:
         """The assembled linear form with the entries of the constrained dofs zeroed (the axis, the potential's
@@ -81,7 +100,8 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float,
     where the control is held and p is a load stepped against it (then H = d(D2Π[phi, phi])/dp at fixed w and s).
     Without a control s is p, s_2 = 0, s' = 1 and H = 0: the formulas of the module docstring.
 
-    Returns plain data: a3, b4, c2 (c2 / phi^T M phi is the eigenvalue's dmu/dp), the checks phi^T K phi /
+    Returns plain data: a3, a3_cells (the sum of the magnitudes of a3's cell contributions), b4, c2
+    (c2 / phi^T M phi is the eigenvalue's dmu/dp), the checks phi^T K phi /
     phi^T M phi (the eigenvalue, ~0) and |K v_2 + b s_2 + g/2| / |g| (~0), the predicted branch slope dp/da
     (transcritical) or curvature d2p/da2 (pitchfork) per unit of phi's amplitude a and per unit of the paper's A
     (A = a (max phi_R - min phi_R) on the outer surface for small a), and `bifurcation_kind`."""
@@ -159,9 +179,10 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float,
     r, g_free = free(Kv2 + b * s2) + 0.5 * free(g), free(g)
     _, uR = model.radial_profile(phi, OUTER)
     spread = float(np.max(uR) - np.min(uR))
-    out = {"a3": a3, "b4": b4, "c2": c2, "eigenvalue": d2 / phi_M_phi, "phi_M_phi": phi_M_phi,
+    a3_cells = forms.cancellation()
+    out = {"a3": a3, "a3_cells": a3_cells, "b4": b4, "c2": c2, "eigenvalue": d2 / phi_M_phi, "phi_M_phi": phi_M_phi,
            "second_order_residual": float(np.sqrt(dot(r, r) / dot(g_free, g_free))),
-           "amplitude_per_a": spread, "kind": bifurcation_kind(a3, b4, c2, direction)}
+           "amplitude_per_a": spread, "kind": bifurcation_kind(a3, b4, c2, direction, a3_cells)}
     if out["kind"] == "transcritical":
         out["slope_dp_da"] = -a3 / (2.0 * c2)
         out["slope_dp_dA"] = out["slope_dp_da"] / spread
@@ -171,10 +192,11 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float,
     return out
 
 
-def bifurcation_kind(a3: float, b4: float, c2: float, direction: float) -> str:
+def bifurcation_kind(a3: float, b4: float, c2: float, direction: float, a3_cells: float = 0.0) -> str:
     """transcritical where the cubic term outweighs the quartic one above AMPLITUDE_RESOLUTION (the two balance at
-    a = 3 |a3/b4|), else a pitchfork: subcritical if its branch p - p_c = -b4 a^2/(6 c2) lies on the side of the
+    a = 3 |a3/b4|) and a3 is not a cancellation (more than CANCELLATION of `a3_cells`, the sum of its cells'
+    magnitudes), else a pitchfork: subcritical if its branch p - p_c = -b4 a^2/(6 c2) lies on the side of the
     loads the path has already passed (against `direction`, the sign of dp along the path)."""
-    if abs(3.0 * a3) > AMPLITUDE_RESOLUTION * abs(b4):
+    if abs(3.0 * a3) > AMPLITUDE_RESOLUTION * abs(b4) and abs(a3) > CANCELLATION * a3_cells:
         return "transcritical"
     return "pitchfork-subcritical" if -b4 / c2 * direction < 0 else "pitchfork-supercritical"
