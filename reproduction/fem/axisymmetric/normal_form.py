@@ -75,7 +75,9 @@ class NormalForm:
         the state)."""
         cells = NewtonSolver.assemble_vector(self.forms["d3_cells"],
                                              dolfinx.fem.petsc.create_vector(self.forms["d3_cells"]))
-        return self.model.comm.allreduce(float(np.sum(np.abs(cells.getArray()))), op=MPI.SUM)
+        total = float(np.sum(np.abs(cells.getArray())))  # owned cells: each rank sums its own
+        cells.destroy()
+        return self.model.comm.allreduce(total, op=MPI.SUM)
 
     def vector(self, name: str, out) -> np.ndarray:
         """The assembled linear form with the entries of the constrained dofs zeroed (the axis, the potential's
