@@ -138,7 +138,7 @@ def inverse_subspace(V: np.ndarray, mass, rayleigh, solve, deflate, dot, track: 
     resolves (for the stiff tangent of a nearly incompressible wall about 1e-8 on the paper mesh, above
     tol max(|theta|, floor) for the eigenvalues near zero).
     `mass(Y)` = M Y.  Columns are owned entries (MPI: the reductions are in `dot`)."""
-    theta_old, change_old, MV = None, None, mass(V)
+    theta_old, change_old, near_old, MV = None, None, None, mass(V)
     for it in range(1, max_iterations + 1):
         Y = deflate(solve(MV))
         MY = mass(Y)
@@ -156,8 +156,8 @@ def inverse_subspace(V: np.ndarray, mass, rayleigh, solve, deflate, dot, track: 
         if theta_old is not None:
             change = np.abs(theta[near] - theta_old[near])
             bound = tol * np.maximum(np.abs(theta[near]), floor)
-            if change_old is not None and len(change_old) != len(change):
-                change_old = None  # another value came nearest zero: no rate yet
+            if not np.array_equal(near, near_old):
+                change_old = None  # other values are read now: no rate yet
             # linear convergence at the rate q = change / the change before: what is left is q / (1 - q) change
             rate = change / np.maximum(change_old, 1e-300) if change_old is not None else np.ones_like(change)
             left = np.where(rate < 0.5, change * rate / (1 - np.minimum(rate, 0.5)), np.inf)
@@ -167,7 +167,7 @@ def inverse_subspace(V: np.ndarray, mass, rayleigh, solve, deflate, dot, track: 
             if np.all(settled):
                 return RitzPairs(theta, V, it, True)
             change_old = change
-        theta_old = theta
+        theta_old, near_old = theta, near
     return RitzPairs(theta, V, max_iterations, False)
 
 

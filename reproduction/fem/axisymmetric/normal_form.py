@@ -41,8 +41,8 @@ from reproduction.fem.newton import NewtonSolver
 #: term matters only below it is a pitchfork (a tenth of the paper's imperfection delta A = 1e-5).
 AMPLITUDE_RESOLUTION = 1e-6
 #: a3 is zero where it is less than this share of the sum of its cells' magnitudes: for an odd mode the halves of the
-#: mirror-symmetric mesh cancel to the accuracy of phi and of the state (measured 1e-11 to 1.4e-6 of that sum, coarse
-#: and default meshes, the Newton and the bordered solves, two BLAS libraries), for the even m = 4 near miss of
+#: mirror-symmetric mesh cancel to the accuracy of phi and of the state (measured 1e-11 to 5.5e-6 of that sum, coarse
+#: mesh, the Newton and the bordered solves, two BLAS libraries), for the even m = 4 near miss of
 #: t^e = 0.9 not at all (0.51)
 CANCELLATION = 1e-3
 BIFURCATION_KINDS = ("transcritical", "pitchfork-subcritical", "pitchfork-supercritical")
@@ -60,24 +60,26 @@ class NormalForm:
         d2 = ufl.derivative(d1, w, self.phi)
         d3 = ufl.derivative(d2, w, self.phi)
         d4 = ufl.derivative(d3, w, self.phi)
-        # D3Π[phi, phi, phi] cell by cell (a DG0 test function on each integrand): how much a3 is a cancellation
+        # D3Π[phi, phi, phi] cell by cell (a DG0 test function on each integrand): a3 is their sum, and their
+        # magnitudes tell how much it is a cancellation
         cell = ufl.TestFunction(compat.function_space(model.msh, compat.scalar_element(model.msh, 0, "DG")))
         d3_cells = ufl.Form([part.reconstruct(integrand=part.integrand() * cell) for part in d3.integrals()])
-        self.forms = {"d2": compat.form(d2), "d3": compat.form(d3), "d4": compat.form(d4),
-                      "g": compat.form(ufl.derivative(d2, w, v)), "d3_cells": compat.form(d3_cells)}
+        self.forms = {"d2": compat.form(d2), "d3_cells": compat.form(d3_cells), "d4": compat.form(d4),
+                      "g": compat.form(ufl.derivative(d2, w, v))}
 
     def scalar(self, name: str) -> float:
         return self.model.comm.allreduce(fem.assemble_scalar(self.forms[name]), op=MPI.SUM)
 
-    def cancellation(self) -> float:
-        """The sum over the cells of |D3Π[phi, phi, phi]| of each: the scale against which a3, their sum, is
-        zero (for an odd mode the two halves of the mirror-symmetric mesh cancel, to the accuracy of phi and of
-        the state)."""
+    def cubic(self) -> tuple[float, float]:
+        """(a3 = D3Π[phi, phi, phi], the sum over the cells of the magnitude of each one's part of it): the second
+        is the scale against which a3 is zero (for an odd mode the two halves of the mirror-symmetric mesh cancel,
+        to the accuracy of phi and of the state)."""
         cells = NewtonSolver.assemble_vector(self.forms["d3_cells"],
                                              dolfinx.fem.petsc.create_vector(self.forms["d3_cells"]))
-        total = float(np.sum(np.abs(cells.getArray())))  # owned cells: each rank sums its own
+        parts = cells.getArray()  # owned cells: each rank sums its own
+        local = (float(np.sum(parts)), float(np.sum(np.abs(parts))))
         cells.destroy()
-        return self.model.comm.allreduce(total, op=MPI.SUM)
+        return tuple(self.model.comm.allreduce(v, op=MPI.SUM) for v in local)
 
     def vector(self, name: str, out) -> np.ndarray:
         """The assembled linear form with the entries of the constrained dofs zeroed (the axis, the potential's
@@ -141,7 +143,7 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float,
         """K^+ f for a force f orthogonal to the translation."""
         return complement(solve([free(f)])[0])
 
-    a3, d2, d4 = forms.scalar("d3"), forms.scalar("d2"), forms.scalar("d4")  # at (w, s): `jacobian` loaded it
+    (a3, a3_cells), d2, d4 = forms.cubic(), forms.scalar("d2"), forms.scalar("d4")  # at (w, s): `jacobian` loaded it
     g = forms.vector("g", base._rhs.duplicate())
 
     def load_derivative(view, value: float) -> float:
@@ -181,7 +183,6 @@ def koiter(problem, x: np.ndarray, p: float, phi: np.ndarray, direction: float,
     r, g_free = free(Kv2 + b * s2) + 0.5 * free(g), free(g)
     _, uR = model.radial_profile(phi, OUTER)
     spread = float(np.max(uR) - np.min(uR))
-    a3_cells = forms.cancellation()
     out = {"a3": a3, "a3_cells": a3_cells, "b4": b4, "c2": c2, "eigenvalue": d2 / phi_M_phi, "phi_M_phi": phi_M_phi,
            "second_order_residual": float(np.sqrt(dot(r, r) / dot(g_free, g_free))),
            "amplitude_per_a": spread, "kind": bifurcation_kind(a3, b4, c2, direction, a3_cells)}
